@@ -123,15 +123,22 @@ void register_bench(CLI::App& app, Globals&) {
       ->add_option("--local-lm-iterations", v_opts.local_options.pigment_fit.max_iterations,
                    "Levenberg-Marquardt iterations per local pigment fit")
       ->capture_default_str();
+  validate
+      ->add_option("--rho-weight", v_opts.rho_weight,
+                   "Weight of the reflectance term in every fit (1 = eq. 3.7 as printed)")
+      ->capture_default_str();
   add_synth_options(validate, v_opts.synth);
   validate->callback([] {
     v_opts.local = !v_no_local;
     const fit::StudyResult r = fit::run_study(fit::table_a3_pigments(), v_opts);
+    char rho_weight[32];
+    std::snprintf(rho_weight, sizeof rho_weight, "%g", v_opts.rho_weight);
     std::string command =
         "appfab bench validate --photons " + std::to_string(v_opts.synth.photons) + " --targets " +
         std::to_string(v_opts.targets) + " --seed " + std::to_string(v_opts.synth.seed) + " --local-rounds " +
         std::to_string(v_opts.local_options.max_iterations) + " --local-lm-iterations " +
-        std::to_string(v_opts.local_options.pigment_fit.max_iterations) + (v_no_local ? " --no-local" : "");
+        std::to_string(v_opts.local_options.pigment_fit.max_iterations) + " --rho-weight " +
+        rho_weight + (v_no_local ? " --no-local" : "");
     fit::write_study_report(r, v_opts, v_out, command);
     std::cout << read_file(v_out + "/fit_validation.md");
   });

@@ -61,7 +61,7 @@ Distance appearance_distance(const ForwardModel& model, const BandTarget& target
   std::vector<double> res(target.num_residuals());
   appearance_residuals(model, target, albedo, sigma_t_per_mm, res.data());
   Distance d;
-  d.rho = res.back() * res.back();
+  d.rho = res.back() * res.back() / model.rho_weight;
   for (std::size_t i = 0; i + 1 < res.size(); ++i) d.shape += res[i] * res[i];
   d.total = d.rho + d.shape;
   return d;

@@ -7,10 +7,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <thread>
+#include <mutex>
 
 #include "appfab/core/progress.h"
 #include "mix_cost.h"
+#include "parallel.h"
 
 namespace appfab::fit {
 namespace {
@@ -48,43 +49,48 @@ void linear_init(const PreparedDatabase& db, std::size_t band, const std::vector
 // One Ceres problem over `samples` in one band; components not in `free` stay fixed.
 int solve_band(const ForwardModel& model, const PreparedDatabase& db, std::size_t band,
                const std::vector<std::size_t>& samples, const std::vector<int>& free,
-               const std::vector<double>& weight, int max_iterations, Params& x) {
+               const std::vector<double>& weight, int max_iterations, int threads, Params& x) {
   if (samples.empty() || free.empty()) return 0;
   std::vector<bool> is_free(db.components.size(), false);
   for (int p : free) is_free[p] = true;
-  ceres::Problem::Options po;
-  ceres::Problem problem(po);
-  std::vector<bool> added(db.components.size(), false);
-  for (std::size_t m : samples) {
-    std::vector<double> conc;
-    std::vector<double*> blocks;
-    for (std::size_t p = 0; p < db.components.size(); ++p) {
-      if (db.c[m][p] <= 0) continue;
-      conc.push_back(db.c[m][p]);
-      blocks.push_back(x[p].data());
-    }
-    auto* cost = new MixCost(&model, &db.targets[m][band], conc, std::sqrt(std::max(weight[m], 0.0)));
-    problem.AddResidualBlock(cost, nullptr, blocks);
-    for (std::size_t p = 0, k = 0; p < db.components.size(); ++p) {
-      if (db.c[m][p] <= 0) continue;
-      (void)k;
-      if (added[p]) continue;
-      added[p] = true;
-      if (!is_free[p]) {
-        problem.SetParameterBlockConstant(x[p].data());
-      } else {
-        problem.SetParameterLowerBound(x[p].data(), 0, 0.0);
-        problem.SetParameterLowerBound(x[p].data(), 1, 0.0);
+  // The components present in any of the samples; one residual block for the whole band.
+  std::vector<int> present;
+  for (std::size_t p = 0; p < db.components.size(); ++p)
+    for (std::size_t m : samples)
+      if (db.c[m][p] > 0) {
+        present.push_back(static_cast<int>(p));
+        break;
       }
+  std::vector<BandCost::Sample> rows;
+  for (std::size_t m : samples) {
+    BandCost::Sample s{&db.targets[m][band], {}, std::sqrt(std::max(weight[m], 0.0))};
+    for (int p : present) s.conc.push_back(std::max(db.c[m][p], 0.0));
+    rows.push_back(std::move(s));
+  }
+  std::vector<double*> blocks;
+  for (int p : present) blocks.push_back(x[p].data());
+  ceres::Problem problem;
+  problem.AddResidualBlock(new BandCost(&model, std::move(rows), present.size(), threads), nullptr, blocks);
+  bool any_free = false;
+  for (int p : present) {
+    if (!is_free[p]) {
+      problem.SetParameterBlockConstant(x[p].data());
+    } else {
+      any_free = true;
+      problem.SetParameterLowerBound(x[p].data(), 0, 0.0);
+      problem.SetParameterLowerBound(x[p].data(), 1, 0.0);
     }
   }
+  if (!any_free) return 0;
   ceres::Solver::Options so;
   so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   so.linear_solver_type = ceres::DENSE_QR;
   so.max_num_iterations = max_iterations;
-  so.function_tolerance = 1e-8;  // relative cost change: the residuals are noisy measurements
-  so.parameter_tolerance = 1e-8;
-  so.num_threads = 1;
+  // Relative cost change / step: the residuals are noisy measurements (MC or camera noise sets a floor
+  // of E far above 1e-6 of the cost), so tighter tolerances only buy iterations.
+  so.function_tolerance = 1e-6;
+  so.parameter_tolerance = 1e-6;
+  so.num_threads = 1;  // one block; BandCost evaluates its samples on `threads` threads
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
   if (!summary.IsSolutionUsable())
@@ -100,24 +106,6 @@ PigmentSet empty_set(const PreparedDatabase& db) {
   s.sigma_s_per_mm.assign(db.components.size(), std::vector<double>(db.band_centres_nm.size(), 0.0));
   s.sigma_a_per_mm = s.sigma_s_per_mm;
   return s;
-}
-
-template <typename F>
-void for_each_band(std::size_t bands, int threads, F&& f) {
-  const std::size_t t = std::clamp<std::size_t>(static_cast<std::size_t>(threads), 1, bands);
-  std::vector<std::thread> pool;
-  std::vector<std::exception_ptr> errors(t);
-  for (std::size_t i = 0; i < t; ++i)
-    pool.emplace_back([&, i] {
-      try {
-        for (std::size_t b = i; b < bands; b += t) f(b);
-      } catch (...) {
-        errors[i] = std::current_exception();
-      }
-    });
-  for (auto& th : pool) th.join();
-  for (auto& e : errors)
-    if (e) std::rethrow_exception(e);
 }
 
 void store_band(const Params& x, std::size_t b, PigmentSet& out) {
@@ -159,18 +147,28 @@ PreparedDatabase prepare_database(const ForwardModel& model, const Database& db,
   }
   const std::size_t nb = p.band_centres_nm.size();
   Progress progress("single-material fits (§3.5.2)", db.samples.size());
-  for (const auto& s : db.samples) {
-    p.names.push_back(s.name);
-    p.dilution_sets.push_back(s.dilution_set);
-    MaterialFit f = fit_material(model, s.measurement, options);
+  const std::size_t ns = db.samples.size();
+  p.targets.resize(ns);
+  p.singles.resize(ns);
+  SingleFitOptions one = options;
+  one.threads = 1;  // samples in parallel, the bands of each in turn
+  std::mutex progress_mutex;
+  detail::parallel_for(ns, options.threads, [&](std::size_t m) {
+    const auto& s = db.samples[m];
+    MaterialFit f = fit_material(model, s.measurement, one);
     std::vector<BandTarget> t;
     for (std::size_t b = 0; b < nb; ++b)
       t.push_back(make_band_target(s.measurement, b, f.bands[b].range_mm, s.name));
-    p.targets.push_back(std::move(t));
-    p.singles.push_back(std::move(f));
+    p.targets[m] = std::move(t);
+    p.singles[m] = std::move(f);
+    const std::lock_guard<std::mutex> lock(progress_mutex);
     progress.advance();
-  }
+  });
   progress.finish();
+  for (const auto& s : db.samples) {
+    p.names.push_back(s.name);
+    p.dilution_sets.push_back(s.dilution_set);
+  }
   p.z.assign(p.num_samples(), std::vector<double>(nb, 1.0));
   for (std::size_t b = 0; b < nb; ++b) {
     std::vector<double> d;
@@ -206,7 +204,7 @@ PigmentSet fit_global_pigments(const ForwardModel& model, const PreparedDatabase
   for (std::size_t p = 0; p < np; ++p)
     if (db.components[p] == "white") white = static_cast<int>(p);
 
-  for_each_band(nb, o.threads, [&](std::size_t b) {
+  detail::parallel_for(nb, o.threads, [&](std::size_t b) {
     Params x(np, {0.0, 0.0});
     std::vector<double> w(db.num_samples(), 1.0);
     if (o.use_confidence)
@@ -223,7 +221,7 @@ PigmentSet fit_global_pigments(const ForwardModel& model, const PreparedDatabase
       if (!ws.empty()) {  // stage 1: base + white on the white dilution set
         const std::vector<int> fr = {white, base};
         linear_init(db, b, ws, fr, x);
-        iterations[b] += solve_band(model, db, b, ws, fr, w, o.max_iterations, x);
+        iterations[b] += solve_band(model, db, b, ws, fr, w, o.max_iterations, o.threads, x);
         covered[white] = covered[base] = true;
       }
       for (std::size_t p = 0; p < np; ++p) {  // stage 2: each colour with white and base held
@@ -232,7 +230,7 @@ PigmentSet fit_global_pigments(const ForwardModel& model, const PreparedDatabase
         if (cs.empty()) continue;
         const std::vector<int> fr = {static_cast<int>(p)};
         linear_init(db, b, cs, fr, x);
-        iterations[b] += solve_band(model, db, b, cs, fr, w, o.max_iterations, x);
+        iterations[b] += solve_band(model, db, b, cs, fr, w, o.max_iterations, o.threads, x);
         covered[p] = true;
       }
     }
@@ -243,7 +241,7 @@ PigmentSet fit_global_pigments(const ForwardModel& model, const PreparedDatabase
     }
     linear_init(db, b, all, rest, x);
     if (o.joint_refine || !rest.empty())
-      iterations[b] += solve_band(model, db, b, all, o.joint_refine ? every : rest, w, o.max_iterations, x);
+      iterations[b] += solve_band(model, db, b, all, o.joint_refine ? every : rest, w, o.max_iterations, o.threads, x);
     store_band(x, b, out);
   });
   finish_summary(model, db, out, iterations, t0, summary);
@@ -265,12 +263,12 @@ PigmentSet fit_local_pigments(const ForwardModel& model, const PreparedDatabase&
   for (std::size_t m = 0; m < all.size(); ++m) all[m] = m;
   std::vector<int> every;
   for (std::size_t p = 0; p < np; ++p) every.push_back(static_cast<int>(p));
-  for_each_band(nb, o.threads, [&](std::size_t b) {
+  detail::parallel_for(nb, o.threads, [&](std::size_t b) {
     Params x(np);
     for (std::size_t p = 0; p < np; ++p) x[p] = {start.sigma_s_per_mm[p][b], start.sigma_a_per_mm[p][b]};
     std::vector<double> w(db.num_samples());
     for (std::size_t m = 0; m < w.size(); ++m) w[m] = weights[m][b] + k_reg;  // eq. 3.15
-    iterations[b] = solve_band(model, db, b, all, every, w, o.max_iterations, x);
+    iterations[b] = solve_band(model, db, b, all, every, w, o.max_iterations, o.threads, x);
     store_band(x, b, out);
   });
   finish_summary(model, db, out, iterations, t0, summary);

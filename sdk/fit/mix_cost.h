@@ -9,9 +9,11 @@
 
 #include <ceres/ceres.h>
 
+#include <atomic>
 #include <vector>
 
 #include "appfab/fit/forward.h"
+#include "parallel.h"
 
 namespace appfab::fit {
 
@@ -36,81 +38,109 @@ inline bool residuals_and_partials(const ForwardModel& model, const BandTarget& 
   return true;
 }
 
-// One sample in one band; parameter block k = {σs_k, σa_k} of the k-th component present, conc[k]
-// its concentration (u_k = v_k = conc[k] for its own block).
-class MixCost : public ceres::CostFunction {
+// All samples of one band in one residual block: parameter block k = {σs, σa} of the k-th component
+// present, conc[m][k] its concentration in sample m (0 where absent). The samples are evaluated in
+// parallel (detail::parallel_for), each writing only its own residual rows, so one evaluation is the
+// same whatever the thread count (Ceres sees a single block and sums its cost in one order).
+class BandCost : public ceres::CostFunction {
  public:
-  MixCost(const ForwardModel* model, const BandTarget* target, std::vector<double> conc, double scale)
-      : model_(model), target_(target), conc_(std::move(conc)), scale_(scale) {
-    set_num_residuals(target->num_residuals());
-    for (std::size_t k = 0; k < conc_.size(); ++k) mutable_parameter_block_sizes()->push_back(2);
+  struct Sample {
+    const BandTarget* target;
+    std::vector<double> conc;  // per present component
+    double scale;              // √weight
+  };
+  BandCost(const ForwardModel* model, std::vector<Sample> samples, std::size_t components, int threads)
+      : model_(model), samples_(std::move(samples)), components_(components), threads_(threads) {
+    int rows = 0;
+    for (const auto& s : samples_) offset_.push_back(rows), rows += s.target->num_residuals();
+    set_num_residuals(rows);
+    for (std::size_t k = 0; k < components_; ++k) mutable_parameter_block_sizes()->push_back(2);
   }
   bool Evaluate(double const* const* params, double* residuals, double** jacobians) const override {
-    double ss = 0, sa = 0;
-    for (std::size_t k = 0; k < conc_.size(); ++k)
-      ss += conc_[k] * params[k][0], sa += conc_[k] * params[k][1];
-    const double st = ss + sa;
-    if (!(ss > 0) || !(st > 0)) return false;
-    const int n = num_residuals();
-    std::vector<double> da(n), dt(n);
-    if (!residuals_and_partials(*model_, *target_, ss / st, st, scale_, residuals, da.data(), dt.data()))
-      return false;
-    if (!jacobians) return true;
-    const double st2 = st * st;
-    for (std::size_t k = 0; k < conc_.size(); ++k) {
-      if (!jacobians[k]) continue;
-      const double c = conc_[k];
-      const double dalpha_ds = c * sa / st2, dalpha_da = -c * ss / st2;  // ∂α/∂σs_k, ∂α/∂σa_k
-      for (int i = 0; i < n; ++i) {
-        jacobians[k][2 * i] = da[i] * dalpha_ds + dt[i] * c;
-        jacobians[k][2 * i + 1] = da[i] * dalpha_da + dt[i] * c;
+    std::atomic<bool> ok{true};
+    detail::parallel_for(samples_.size(), threads_, [&](std::size_t m) {
+      const Sample& s = samples_[m];
+      const int n = s.target->num_residuals(), row0 = offset_[m];
+      double ss = 0, sa = 0;
+      for (std::size_t k = 0; k < components_; ++k) ss += s.conc[k] * params[k][0], sa += s.conc[k] * params[k][1];
+      const double st = ss + sa;
+      std::vector<double> da(n), dt(n);
+      if (!(ss > 0) || !(st > 0) ||
+          !residuals_and_partials(*model_, *s.target, ss / st, st, s.scale, residuals + row0, da.data(), dt.data())) {
+        ok = false;
+        return;
       }
-    }
-    return true;
+      if (!jacobians) return;
+      const double st2 = st * st;
+      for (std::size_t k = 0; k < components_; ++k) {
+        if (!jacobians[k]) continue;
+        const double c = s.conc[k];
+        const double dalpha_ds = c * sa / st2, dalpha_da = -c * ss / st2;  // ∂α/∂σs_k, ∂α/∂σa_k
+        for (int i = 0; i < n; ++i) {
+          jacobians[k][2 * (row0 + i)] = da[i] * dalpha_ds + dt[i] * c;
+          jacobians[k][2 * (row0 + i) + 1] = da[i] * dalpha_da + dt[i] * c;
+        }
+      }
+    });
+    return ok;
   }
 
  private:
   const ForwardModel* model_;
-  const BandTarget* target_;
-  std::vector<double> conc_;
-  double scale_;
+  std::vector<Sample> samples_;
+  std::vector<int> offset_;
+  std::size_t components_;
+  int threads_;
 };
 
-// A recipe in one band: one parameter block of pigment concentrations x (base = 1 − Σ x);
-// σs = s0 + Σ x_k u_k, σa = a0 + Σ x_k v_k with u_k, v_k the pigment-minus-base differences.
+// A recipe over all bands in one residual block: one parameter block of pigment concentrations x
+// (base = 1 − Σ x); in band b, σs = s0_b + Σ x_k u_bk, σa = a0_b + Σ x_k v_bk with u, v the
+// pigment-minus-base differences. Bands are evaluated in parallel, each writing its own rows.
 class RecipeCost : public ceres::CostFunction {
  public:
-  RecipeCost(const ForwardModel* model, const BandTarget* target, double s0, double a0, std::vector<double> u,
-             std::vector<double> v)
-      : model_(model), target_(target), s0_(s0), a0_(a0), u_(std::move(u)), v_(std::move(v)) {
-    set_num_residuals(target->num_residuals());
-    mutable_parameter_block_sizes()->push_back(static_cast<int>(u_.size()));
+  struct Band {
+    const BandTarget* target;
+    double s0, a0;
+    std::vector<double> u, v;
+  };
+  RecipeCost(const ForwardModel* model, std::vector<Band> bands, int threads)
+      : model_(model), bands_(std::move(bands)), threads_(threads) {
+    int rows = 0;
+    for (const auto& b : bands_) offset_.push_back(rows), rows += b.target->num_residuals();
+    set_num_residuals(rows);
+    mutable_parameter_block_sizes()->push_back(static_cast<int>(bands_.front().u.size()));
   }
   bool Evaluate(double const* const* params, double* residuals, double** jacobians) const override {
     const double* x = params[0];
-    double ss = s0_, sa = a0_;
-    for (std::size_t k = 0; k < u_.size(); ++k) ss += x[k] * u_[k], sa += x[k] * v_[k];
-    const double st = ss + sa;
-    if (!(ss > 0) || !(sa > 0)) return false;
-    const int n = num_residuals();
-    std::vector<double> da(n), dt(n);
-    if (!residuals_and_partials(*model_, *target_, ss / st, st, 1.0, residuals, da.data(), dt.data()))
-      return false;
-    if (!jacobians || !jacobians[0]) return true;
-    const double st2 = st * st;
-    const std::size_t m = u_.size();
-    for (std::size_t k = 0; k < m; ++k) {
-      const double dalpha = (sa * u_[k] - ss * v_[k]) / st2, dsigma_t = u_[k] + v_[k];
-      for (int i = 0; i < n; ++i) jacobians[0][i * m + k] = da[i] * dalpha + dt[i] * dsigma_t;
-    }
-    return true;
+    std::atomic<bool> ok{true};
+    detail::parallel_for(bands_.size(), threads_, [&](std::size_t b) {
+      const Band& l = bands_[b];
+      const std::size_t m = l.u.size();
+      double ss = l.s0, sa = l.a0;
+      for (std::size_t k = 0; k < m; ++k) ss += x[k] * l.u[k], sa += x[k] * l.v[k];
+      const double st = ss + sa;
+      const int n = l.target->num_residuals(), row0 = offset_[b];
+      std::vector<double> da(n), dt(n);
+      if (!(ss > 0) || !(sa > 0) ||
+          !residuals_and_partials(*model_, *l.target, ss / st, st, 1.0, residuals + row0, da.data(), dt.data())) {
+        ok = false;
+        return;
+      }
+      if (!jacobians || !jacobians[0]) return;
+      const double st2 = st * st;
+      for (std::size_t k = 0; k < m; ++k) {
+        const double dalpha = (sa * l.u[k] - ss * l.v[k]) / st2, dsigma_t = l.u[k] + l.v[k];
+        for (int i = 0; i < n; ++i) jacobians[0][(row0 + i) * m + k] = da[i] * dalpha + dt[i] * dsigma_t;
+      }
+    });
+    return ok;
   }
 
  private:
   const ForwardModel* model_;
-  const BandTarget* target_;
-  double s0_, a0_;
-  std::vector<double> u_, v_;
+  std::vector<Band> bands_;
+  std::vector<int> offset_;
+  int threads_;
 };
 
 }  // namespace appfab::fit

@@ -68,7 +68,7 @@ ceres::Solver::Options solver_options(int max_iterations) {
   so.function_tolerance = 1e-12;
   so.parameter_tolerance = 1e-12;
   so.gradient_tolerance = 1e-14;
-  so.num_threads = 1;
+  so.num_threads = 1;  // RecipeCost evaluates the bands on MixtureOptions::threads threads
   return so;
 }
 
@@ -86,6 +86,7 @@ std::vector<double> full_vector(const PigmentSet& s, const std::vector<double>& 
 void MixtureOptions::validate() const {
   require(max_fraction > 0 && max_fraction <= 1, "max_fraction", max_fraction, "must be in (0, 1]");
   require(max_iterations >= 1, "max_iterations", max_iterations, "must be >= 1");
+  require(threads >= 1 && threads <= 256, "threads", threads, "must be in [1, 256]");
 }
 
 void LocalOptions::validate() const {
@@ -166,11 +167,12 @@ MixtureResult optimise_mixture(const ForwardModel& model, const PigmentSet& s,
   std::vector<double> c;
   for (int p : idx) c.push_back(std::clamp(start[p], 0.0, o.max_fraction));
   ceres::Problem problem;
+  std::vector<RecipeCost::Band> bands;
   for (std::size_t b = 0; b < targets.size(); ++b) {
     const BandLinear lin = band_linear(s, b);
-    problem.AddResidualBlock(new RecipeCost(&model, &targets[b], lin.base_s, lin.base_a, lin.ds, lin.da),
-                             nullptr, c.data());
+    bands.push_back({&targets[b], lin.base_s, lin.base_a, lin.ds, lin.da});
   }
+  problem.AddResidualBlock(new RecipeCost(&model, std::move(bands), o.threads), nullptr, c.data());
   for (std::size_t k = 0; k < idx.size(); ++k) {
     problem.SetParameterLowerBound(c.data(), static_cast<int>(k), 0.0);
     problem.SetParameterUpperBound(c.data(), static_cast<int>(k), o.max_fraction);
@@ -246,7 +248,9 @@ LocalResult local_recipe(const ForwardModel& model, const PreparedDatabase& db, 
   Progress progress("local pigment rounds (§3.6)", static_cast<std::uint64_t>(o.max_iterations));
   for (int round = 0; round < o.max_iterations; ++round) {
     const auto w = local_weights(global, db, c);
-    r.pigments = fit_local_pigments(model, db, global, w, o.k_reg, o.pigment_fit);  // eq. 3.15
+    // eq. 3.15; each round starts from the previous round's Σ (the first from the global one): the
+    // weights change little between rounds, so the warm start saves most LM iterations.
+    r.pigments = fit_local_pigments(model, db, r.pigments, w, o.k_reg, o.pigment_fit);
     MixtureResult next = optimise_mixture(model, r.pigments, targets, c, o.mixture);
     double change = 0;
     for (std::size_t p = 0; p < c.size(); ++p) change = std::max(change, std::abs(next.c[p] - c[p]));

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "parallel.h"
+
 namespace appfab::fit {
 namespace {
 
@@ -37,6 +39,7 @@ void SingleFitOptions::validate() const {
   require(init_iterations >= 1 && init_iterations <= 50, "init_iterations", init_iterations,
           "must be in [1, 50]");
   require(max_iterations >= 1, "max_iterations", max_iterations, "must be >= 1");
+  require(threads >= 1 && threads <= 256, "threads", threads, "must be in [1, 256]");
 }
 
 LineFit fit_line(const std::vector<double>& x, const std::vector<double>& y) {
@@ -129,7 +132,8 @@ MaterialFit fit_material(const ForwardModel& model, const Measurement& m, const 
   MaterialFit out;
   out.sample = m.sample;
   out.thickness_mm = m.thickness_mm;
-  for (std::size_t b = 0; b < m.bands.size(); ++b) {
+  out.bands.resize(m.bands.size());
+  detail::parallel_for(m.bands.size(), o.threads, [&](std::size_t b) {  // bands are independent
     BandFit f;
     f.centre_nm = m.bands[b].centre_nm;
     f.range_mm = find_fit_range(m.bands[b], o.range);
@@ -168,8 +172,8 @@ MaterialFit fit_material(const ForwardModel& model, const Measurement& m, const 
     f.albedo = x[0];
     f.sigma_t_per_mm = x[1];
     f.residual = appearance_distance(model, target, x[0], x[1]);
-    out.bands.push_back(f);
-  }
+    out.bands[b] = f;
+  });
   return out;
 }
 

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <sstream>
 
@@ -14,6 +15,8 @@
 
 namespace appfab::fit {
 namespace {
+
+double cpu_now() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }  // process, all threads
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -40,6 +43,7 @@ void StudyOptions::validate() const {
   synth.validate();
   require(targets >= 1 && targets <= 1000, "targets", targets, "must be in [1, 1000]");
   require(thickness_mm > 0, "thickness_mm", thickness_mm, "must be > 0");
+  require(std::isfinite(rho_weight) && rho_weight > 0, "rho_weight", rho_weight, "must be > 0");
   single.validate();
   pigment_fit.validate();
   local_options.validate();
@@ -72,7 +76,9 @@ StudyResult run_study(const PigmentSet& truth, const StudyOptions& o) {
   truth.validate();
   StudyResult out;
   out.truth = truth;
-  const ForwardModel model{&optics::RhoTable::builtin(), o.synth.eta};
+  ForwardModel model{&optics::RhoTable::builtin(), o.synth.eta};
+  model.rho_weight = o.rho_weight;
+  const auto study_t0 = std::chrono::steady_clock::now();
 
   // 1. The database and the targets, measured by MC.
   auto t0 = std::chrono::steady_clock::now();
@@ -96,9 +102,11 @@ StudyResult run_study(const PigmentSet& truth, const StudyOptions& o) {
 
   // 2. Pigment parameters from the database alone.
   t0 = std::chrono::steady_clock::now();
+  const double pigment_cpu0 = cpu_now();
   const PreparedDatabase prepared = prepare_database(model, db, o.single);
   out.estimated = fit_global_pigments(model, prepared, o.pigment_fit, &out.pigment_summary);
   out.pigment_seconds = seconds_since(t0);
+  out.pigment_cpu_seconds = cpu_now() - pigment_cpu0;
 
   // 3. Recipes, replicas (true pigments, MC), errors.
   Progress progress("recipes and replicas", target_design.size());
@@ -109,24 +117,28 @@ StudyResult run_study(const PigmentSet& truth, const StudyOptions& o) {
     to.truth = target_design[t].concentrations;
     const auto tc = truth.concentration_vector(to.truth);
     auto t1 = std::chrono::steady_clock::now();
+    const double cpu1 = cpu_now();
     const MaterialFit fit = fit_material(model, tm, o.single);
     const auto bt = band_targets(tm, fit);
     const MixtureResult naive = linear_mixture(model, out.estimated, fit, bt, o.mixture);
-    const double naive_seconds = seconds_since(t1);
+    const double naive_seconds = seconds_since(t1), naive_cpu = cpu_now() - cpu1;
     const MixtureResult global = optimise_mixture(model, out.estimated, bt, naive.c, o.mixture);
-    const double global_seconds = seconds_since(t1);
+    const double global_seconds = seconds_since(t1), global_cpu = cpu_now() - cpu1;
     MixtureResult local = global;
-    double local_seconds = 0;
+    double local_seconds = 0, local_cpu = 0;
     if (o.local) {
       auto t2 = std::chrono::steady_clock::now();
+      const double cpu2 = cpu_now();
       local = local_recipe(model, prepared, out.estimated, bt, global, o.local_options).mixture;
       local_seconds = global_seconds + seconds_since(t2);
+      local_cpu = global_cpu + cpu_now() - cpu2;
     }
-    auto assess = [&](const MixtureResult& r, double secs, std::uint64_t salt) {
+    auto assess = [&](const MixtureResult& r, double secs, double cpu, std::uint64_t salt) {
       MethodOutcome mo;
       mo.recipe = r.recipe;
       mo.predicted = r.total;
       mo.seconds = secs;
+      mo.cpu_seconds = cpu;
       // The replica: the recipe made with the TRUE pigments, measured like the target.
       std::map<std::string, double> pig = r.recipe;
       const auto rc = truth.concentration_vector(pig);
@@ -147,13 +159,14 @@ StudyResult run_study(const PigmentSet& truth, const StudyOptions& o) {
       mo.rho_error_measured /= nb, mo.rho_error_exact /= nb, mo.mfp_error /= nb;
       return mo;
     };
-    to.naive = assess(naive, naive_seconds, 1);
-    to.global = assess(global, global_seconds, 2);
-    if (o.local) to.local = assess(local, local_seconds, 3);
+    to.naive = assess(naive, naive_seconds, naive_cpu, 1);
+    to.global = assess(global, global_seconds, global_cpu, 2);
+    if (o.local) to.local = assess(local, local_seconds, local_cpu, 3);
     out.targets.push_back(std::move(to));
     progress.advance();
   }
   progress.finish();
+  out.total_seconds = seconds_since(study_t0);
   return out;
 }
 
@@ -171,14 +184,16 @@ void write_study_report(const StudyResult& r, const StudyOptions& o, const std::
      << "(`optics::run_mc`, disk source of radius " << o.synth.source_radius_mm << " mm, " << o.synth.photons
      << " photons per band, profile noise " << o.synth.profile_noise * 100 << " %, ρ noise ±"
      << o.synth.rho_noise
-     << "); the fitter inverts quantized diffusion + the ρ table, so the test is not an inverse crime. "
+     << "); every fit weights the reflectance term by w_ρ = " << o.rho_weight
+     << " (forward.h; 1 is eq. 3.7 as printed, the distances below are the unweighted F)"
+     << "; the fitter inverts quantized diffusion + the ρ table, so the test is not an inverse crime. "
         "Pigments: "
      << "spec Table A.3 (" << r.truth.num_bands() << " bands). Database: " << r.database_samples
      << " samples (§3.5.1 layout), thickness " << o.thickness_mm << " mm; " << r.targets.size()
      << " targets. Replicas are made with the true pigments and measured like the targets.\n\n";
   md << "| method | mean rel. ρ error (MC) | mean rel. ρ error (exact) | mean rel. reduced-mfp error | "
-        "target–replica distance (mean) | predicted distance (mean) | time per recipe (s) "
-        "|\n|---|---|---|---|---|---|---|\n";
+        "target–replica distance (mean) | predicted distance (mean) | time per recipe, wall (s) | CPU (s) "
+        "|\n|---|---|---|---|---|---|---|---|\n";
   auto row = [&](const char* name, auto pick) {
     md << "| " << name << " | "
        << fmt("%.3f %%", 100 * mean([&](const auto& t) { return pick(t).rho_error_measured; })) << " | "
@@ -186,7 +201,8 @@ void write_study_report(const StudyResult& r, const StudyOptions& o, const std::
        << fmt("%.2f %%", 100 * mean([&](const auto& t) { return pick(t).mfp_error; })) << " | "
        << fmt("%.5f", mean([&](const auto& t) { return pick(t).distance.total; })) << " | "
        << fmt("%.5f", mean([&](const auto& t) { return pick(t).predicted.total; })) << " | "
-       << fmt("%.3f", mean([&](const auto& t) { return pick(t).seconds; })) << " |\n";
+       << fmt("%.3f", mean([&](const auto& t) { return pick(t).seconds; })) << " | "
+       << fmt("%.3f", mean([&](const auto& t) { return pick(t).cpu_seconds; })) << " |\n";
   };
   row("naive: fit parameters directly (Fig. 3.11)",
       [](const TargetOutcome& t) -> const MethodOutcome& { return t.naive; });
@@ -196,9 +212,10 @@ void write_study_report(const StudyResult& r, const StudyOptions& o, const std::
         "relative "
         "reduced-mean-free-path error (§3.9.1); real targets, target–replica distance 0.00644 (global) and "
         "0.00276 (local) (§3.9.2, Tables A.1/A.2).\n\n";
-  md << "Pigment estimation for the whole database: " << fmt("%.2f", r.pigment_seconds)
-     << " s (single fits + staged global fit); MC synthesis of database and targets: "
-     << fmt("%.1f", r.synth_seconds) << " s.\n\n";
+  md << "Pigment estimation for the whole database: " << fmt("%.2f", r.pigment_seconds) << " s wall, "
+     << fmt("%.2f", r.pigment_cpu_seconds)
+     << " s process CPU (single fits + staged global fit); MC synthesis of database and targets: "
+     << fmt("%.1f", r.synth_seconds) << " s; whole study " << fmt("%.0f", r.total_seconds) << " s wall.\n\n";
   md << "## Per target (appearance distance Σ_λ F, target vs replica)\n\n| target | naive | global | local "
         "|\n|---|---|---|---|\n";
   for (const auto& t : r.targets)

@@ -38,7 +38,11 @@ TEST(EndToEnd, RecipeForAnUnseenMonteCarloTargetMatchesTheTruth) {
   const double d = std::numeric_limits<double>::infinity();
   const Database db = synthesize_database(truth, design_database(truth), d, fast_synth());
   ASSERT_EQ(db.samples.size(), 9u);
-  const ForwardModel model;
+  // Eq. 3.7 as printed (w_ρ = 1): at 10k photons the MC ρ̄ carries ~0.5 % noise, and a heavier ρ
+  // weight (the default, 100) trades concentration accuracy for matching that noise (white 18 % off
+  // at w_ρ = 100). This test checks recovery of the concentrations, the pipeline's other end.
+  ForwardModel model;
+  model.rho_weight = 1.0;
   const PreparedDatabase prepared = prepare_database(model, db, SingleFitOptions{});
   PigmentFitSummary summary;
   const PigmentSet est = fit_global_pigments(model, prepared, PigmentFitOptions{}, &summary);
@@ -64,6 +68,22 @@ TEST(EndToEnd, RecipeForAnUnseenMonteCarloTargetMatchesTheTruth) {
   EXPECT_GE(local.rounds, 1);
   EXPECT_NEAR(local.mixture.recipe.at("white"), 0.0022, 0.15 * 0.0022);
   EXPECT_NEAR(local.mixture.recipe.at("red"), 2.2e-5, 0.2 * 2.2e-5);
+
+  // The samples (and bands) run on threads; the results do not depend on how many.
+  PigmentFitOptions serial;
+  serial.threads = 1;
+  SingleFitOptions serial_single;
+  serial_single.threads = 1;
+  const PreparedDatabase prepared1 = prepare_database(model, db, serial_single);
+  const PigmentSet est1 = fit_global_pigments(model, prepared1, serial);
+  for (std::size_t p = 0; p < est.components.size(); ++p) {
+    EXPECT_EQ(est1.sigma_s_per_mm[p][0], est.sigma_s_per_mm[p][0]) << est.components[p];
+    EXPECT_EQ(est1.sigma_a_per_mm[p][0], est.sigma_a_per_mm[p][0]) << est.components[p];
+  }
+  MixtureOptions serial_mix;
+  serial_mix.threads = 1;
+  const MixtureResult global1 = optimise_mixture(model, est, bt, lin.c, serial_mix);
+  EXPECT_EQ(global1.c, global.c);
 }
 
 }  // namespace

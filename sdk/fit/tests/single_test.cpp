@@ -5,6 +5,9 @@
 #include <cmath>
 
 #include "appfab/core/error.h"
+#include "appfab/fit/pigments.h"
+#include "appfab/fit/synthetic.h"
+#include "../parallel.h"
 
 namespace appfab::fit {
 namespace {
@@ -92,6 +95,82 @@ TEST(Single, RecoversTheParametersOfAForwardModelMeasurement) {
     EXPECT_NEAR(f.bands[0].initial_albedo, albedo, 0.5 * (1 - albedo) + 0.01);
     EXPECT_GT(f.bands[0].initial_sigma_t_per_mm, 0.2 * sigma_t);
     EXPECT_LT(f.bands[0].initial_sigma_t_per_mm, 5.0 * sigma_t);
+  }
+}
+
+
+TEST(Single, RhoWeightScalesOnlyTheReflectanceResidual) {
+  ForwardModel w1;
+  w1.rho_weight = 1.0;
+  ForwardModel w100;
+  w100.rho_weight = 100.0;
+  const Measurement m = qd_measurement(w1, 0.99, 2.0, 30.0);
+  const BandTarget t = make_band_target(m, 0, {1.0, 8.0}, "m");
+  std::vector<double> r1(t.num_residuals()), r100(t.num_residuals());
+  appearance_residuals(w1, t, 0.985, 2.2, r1.data());
+  appearance_residuals(w100, t, 0.985, 2.2, r100.data());
+  for (int i = 0; i + 1 < t.num_residuals(); ++i) EXPECT_DOUBLE_EQ(r1[i], r100[i]);  // shape part: E
+  EXPECT_NEAR(r100.back(), 10.0 * r1.back(), 1e-12 * std::abs(r1.back()));         // √w (ρ − ρ̄)
+  // The reported distance is eq. 3.7's unweighted F whatever the weight.
+  const Distance d1 = appearance_distance(w1, t, 0.985, 2.2), d100 = appearance_distance(w100, t, 0.985, 2.2);
+  EXPECT_NEAR(d100.rho, d1.rho, 1e-12 * d1.rho);
+  EXPECT_DOUBLE_EQ(d100.shape, d1.shape);
+  EXPECT_GT(d1.rho, 0.0);
+}
+
+// On a Monte Carlo measurement (QD is only an approximation of transport) the unweighted objective
+// trades reflectance for profile shape; weighting ρ makes the fit reproduce the measured ρ̄ closer.
+TEST(Single, WeightingRhoFitsTheMonteCarloReflectanceCloser) {
+  PigmentSet s;
+  s.components = {"white", "base"};
+  s.band_centres_nm = {530};
+  s.sigma_s_per_mm = {{900}, {0}};
+  s.sigma_a_per_mm = {{0.002}, {0.02}};
+  SynthOptions o;
+  o.photons = 20000;
+  o.seed = 3;
+  const Measurement m = synthesize(s, {0.002, 0.998}, std::numeric_limits<double>::infinity(), "mc", o);
+  ForwardModel w1;
+  w1.rho_weight = 1.0;
+  ForwardModel w100;
+  w100.rho_weight = 100.0;
+  const BandFit f1 = fit_material(w1, m, SingleFitOptions{}).bands[0];
+  const BandFit f100 = fit_material(w100, m, SingleFitOptions{}).bands[0];
+  const double inf = std::numeric_limits<double>::infinity();
+  const double e1 = std::abs(w1.rho(f1.albedo, f1.sigma_t_per_mm, inf) - m.bands[0].rho);
+  const double e100 = std::abs(w1.rho(f100.albedo, f100.sigma_t_per_mm, inf) - m.bands[0].rho);
+  EXPECT_LT(e100, e1);
+  EXPECT_LT(e100, 2e-3);
+}
+
+TEST(Single, ParallelForRunsEveryIndexOnceAndRethrows) {
+  for (int threads : {1, 2, 5}) {
+    std::vector<int> hits(37, 0);
+    detail::parallel_for(hits.size(), threads, [&](std::size_t i) { hits[i] += 1; });
+    for (int h : hits) EXPECT_EQ(h, 1);
+    EXPECT_THROW(detail::parallel_for(10, threads,
+                                      [](std::size_t i) {
+                                        if (i == 7) throw Error(ErrorCode::kNumerical, "seven");
+                                      }),
+                 Error);
+  }
+  detail::parallel_for(0, 2, [](std::size_t) { FAIL(); });
+}
+
+TEST(Single, BandsInParallelGiveTheSameFit) {
+  ForwardModel model;
+  Measurement m = qd_measurement(model, 0.995, 1.5, 30.0);
+  Measurement m2 = qd_measurement(model, 0.97, 3.0, 30.0);
+  m.bands.push_back(m2.bands[0]);
+  m.bands[1].centre_nm = 630;
+  SingleFitOptions one;
+  one.threads = 1;
+  SingleFitOptions two;
+  two.threads = 2;
+  const MaterialFit a = fit_material(model, m, one), b = fit_material(model, m, two);
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(a.bands[k].albedo, b.bands[k].albedo);
+    EXPECT_EQ(a.bands[k].sigma_t_per_mm, b.bands[k].sigma_t_per_mm);
   }
 }
 

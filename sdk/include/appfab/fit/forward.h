@@ -12,8 +12,10 @@
 //   quadrature on the measured radii), their trapezoid weights w_i / (r1 − r0) and the
 //   cube roots of the mean-normalised measured profile, (R̄_d(r_i)/μ')^(1/3), μ' = Σ w_i R̄_d(r_i) /
 //   (r1 − r0). appearance_residuals() writes n + 1 residuals whose squares sum to
-//     F = E + (ρ − ρ̄)²,   E = 1/(r1−r0) ∫ [(R_d/μ)^(1/3) − (R̄_d/μ')^(1/3)]² dr   (eq. 3.7, 3.9)
-//   with the integral as the same trapezoid rule. A band without a profile (n = 0) gives F = (ρ − ρ̄)².
+//     F_w = E + w_ρ (ρ − ρ̄)²,   E = 1/(r1−r0) ∫ [(R_d/μ)^(1/3) − (R̄_d/μ')^(1/3)]² dr   (eq. 3.7, 3.9)
+//   with the integral as the same trapezoid rule and w_ρ = ForwardModel::rho_weight (1 is eq. 3.7's F).
+//   A band without a profile (n = 0) gives F_w = w_ρ (ρ − ρ̄)². appearance_distance() reports the
+//   unweighted parts, F = E + (ρ − ρ̄)².
 //   Errors: Error(kInvalidArgument) naming the band and interval when fewer than 3 usable profile
 //   samples fall in the interval; Error(kNumerical) when the model profile's mean is not positive.
 #pragma once
@@ -33,6 +35,13 @@ namespace appfab::fit {
 struct ForwardModel {
   const optics::RhoTable* rho_table = &optics::RhoTable::builtin();
   double eta = 1.41;  // §3.3: measured silicone index
+  // Weight w_ρ of the reflectance term in what the fitters minimise, E + w_ρ (ρ − ρ̄)². w_ρ = 1 is
+  // eq. 3.7 as printed; Distance always reports the unweighted parts (the spec's F). With w_ρ = 1 the
+  // profile-shape mismatch of QD against transport (E ≈ 1e-3 per band on MC profiles) outweighs a 1 %
+  // reflectance error ((Δρ)² ≈ 5e-5), so the fits trade ρ for shape: on the §3.9.1 study (MC, 50k
+  // photons, 4 targets) the replicas' mean relative ρ error was 0.61 % at w_ρ = 1, 0.41 % at 100 and
+  // 0.52 % at 1000 (mfp error 4.9 / 6.1 / 10.2 %); docs/fit_validation.md.
+  double rho_weight = 100.0;
 
   template <typename T>
   T rho(const T& albedo, const T& sigma_t_per_mm, double thickness_mm) const {
@@ -69,7 +78,7 @@ template <typename T>
 void appearance_residuals(const ForwardModel& model, const BandTarget& target, const T& albedo,
                           const T& sigma_t_per_mm, T* out) {
   const std::size_t n = target.r_mm.size();
-  out[n] = model.rho(albedo, sigma_t_per_mm, target.thickness_mm) - T(target.rho);
+  out[n] = std::sqrt(model.rho_weight) * (model.rho(albedo, sigma_t_per_mm, target.thickness_mm) - T(target.rho));
   if (n == 0) return;
   model.profile(albedo, sigma_t_per_mm, target.thickness_mm, target.r_mm, out);
   T mu(0.0);

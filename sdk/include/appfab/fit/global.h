@@ -12,7 +12,8 @@
 //   least-squares fit (the spec's "line fit") of the stage's free parameters to the single-material
 //   σs, σa of its set (clamped to >= 0); (3) unless options.joint_refine is false, one joint pass
 //   over every sample with every component free. Components no staged set covers are initialised
-//   by the joint linear fit. Bands run in parallel (options.threads); results do not depend on it.
+//   by the joint linear fit. Bands, and the samples inside each band's cost, run in parallel
+//   (options.threads); results do not depend on the thread count.
 //   fit_local_pigments(): eq. 3.15 — the same objective with per-sample, per-band weights
 //   (w_m^λ + k_reg), every component free, started from `start`.
 //   Errors: Error(kInvalidArgument) naming the option, or when the database lacks a sample for a
@@ -47,7 +48,7 @@ struct PigmentFitOptions {
   bool staged = true;          // §3.5.3 staging by dilution set
   bool joint_refine = true;    // a final pass with every component free
   bool use_confidence = true;  // weight samples by z (eq. 3.10)
-  int threads = 2;             // bands in parallel
+  int threads = 2;             // bands, and the samples of each band, in parallel
   void validate() const;
 };
 

@@ -34,6 +34,7 @@ namespace appfab::fit {
 struct MixtureOptions {
   double max_fraction = 0.05;  // §3.8 master batch
   int max_iterations = 200;
+  int threads = 2;  // bands evaluated in parallel; results do not depend on it
   void validate() const;
 };
 

@@ -48,6 +48,7 @@ struct SingleFitOptions {
   int init_iterations = 4;  // §3.5.2: "usually converges after 3–5 iterations"
   int max_iterations = 100;
   bool optimise = true;  // false: initial guess only
+  int threads = 2;       // bands (fit_material) or samples (prepare_database) in parallel
   void validate() const;
 };
 

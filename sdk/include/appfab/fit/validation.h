@@ -14,7 +14,8 @@
 //     distance            Σ_λ F between the target's and the replica's MC measurements (eq. 3.7 with
 //                         the target's fit range; ρ part + shape part)
 //     predicted           Σ_λ F between the target and the fitter's prediction (what it believes)
-//   plus timings (seconds) of the pigment estimation and of each recipe. Progress on stderr.
+//   plus timings (wall and process CPU seconds) of the pigment estimation and of each recipe. Progress
+//   on stderr.
 //   write_study_report(): a Markdown table and an SVG plot per band count into `folder`.
 //   Errors: as the functions it calls; Error(kInvalidArgument) naming a bad option.
 #pragma once
@@ -33,6 +34,7 @@ struct StudyOptions {
   int targets = 14;            // §3.9.1
   double thickness_mm = 30.0;  // §3.9.1: "a thickness of 30 scene units"
   bool local = true;
+  double rho_weight = ForwardModel{}.rho_weight;  // w_ρ of every fit (forward.h)
   SingleFitOptions single;
   PigmentFitOptions pigment_fit;
   LocalOptions local_options;
@@ -44,7 +46,7 @@ struct MethodOutcome {
   std::map<std::string, double> recipe;
   double rho_error_measured = 0, rho_error_exact = 0, mfp_error = 0;
   Distance distance, predicted;
-  double seconds = 0;
+  double seconds = 0, cpu_seconds = 0;  // wall clock and process CPU (all threads)
 };
 
 struct TargetOutcome {
@@ -56,7 +58,7 @@ struct TargetOutcome {
 struct StudyResult {
   PigmentSet truth, estimated;
   std::vector<TargetOutcome> targets;
-  double pigment_seconds = 0, synth_seconds = 0;
+  double pigment_seconds = 0, synth_seconds = 0, pigment_cpu_seconds = 0, total_seconds = 0;
   int database_samples = 0;
   PigmentFitSummary pigment_summary;
 };
