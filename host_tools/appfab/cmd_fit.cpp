@@ -32,10 +32,19 @@ void register_fit(CLI::App& app, Globals&) {
   static bool material_json = false;
   material->add_option("--measurement", measurement_path, "Measurement file (appfab.measurement)")
       ->required();
+  static double rho_weight = fit::ForwardModel{}.rho_weight;
+  auto add_rho_weight = [](CLI::App* sub) {
+    sub->add_option("--rho-weight", rho_weight,
+                    "Weight of the reflectance term in the fit objective (1 = eq. 3.7 as printed)")
+        ->capture_default_str()
+        ->check(CLI::PositiveNumber);
+  };
+  add_rho_weight(material);
   add_json_flag(material, material_json);
   material->callback([] {
     const Measurement m = read_measurement(measurement_path);
-    const fit::ForwardModel model{&optics::RhoTable::builtin(), m.eta};
+    fit::ForwardModel model{&optics::RhoTable::builtin(), m.eta};
+    model.rho_weight = rho_weight;
     const fit::MaterialFit f = fit::fit_material(model, m, fit::SingleFitOptions{});
     if (material_json) {
       nlohmann::json doc = {{"sample", f.sample}, {"bands", nlohmann::json::array()}};
@@ -57,7 +66,9 @@ void register_fit(CLI::App& app, Globals&) {
   static fit::PigmentFitOptions options;
   pigments->add_option("--database", database_path, "Database file (appfab.database)")->required();
   pigments->add_option("--out", out_path, "Write the pigment set (appfab.pigments) here")->required();
-  pigments->add_option("--threads", options.threads, "Bands fitted in parallel")->capture_default_str();
+  pigments->add_option("--threads", options.threads, "Threads (bands and samples in parallel)")
+      ->capture_default_str();
+  add_rho_weight(pigments);
   pigments->add_flag(
       "--no-joint-refine", [](std::int64_t) { options.joint_refine = false; },
       "Stop after the staged fits of §3.5.3");
@@ -65,8 +76,11 @@ void register_fit(CLI::App& app, Globals&) {
   pigments->callback([] {
     const Database db = read_database(database_path);
     const double eta = db.samples.front().measurement.eta;
-    const fit::ForwardModel model{&optics::RhoTable::builtin(), eta};
-    const fit::PreparedDatabase prepared = fit::prepare_database(model, db, fit::SingleFitOptions{});
+    fit::ForwardModel model{&optics::RhoTable::builtin(), eta};
+    model.rho_weight = rho_weight;
+    fit::SingleFitOptions single;
+    single.threads = options.threads;
+    const fit::PreparedDatabase prepared = fit::prepare_database(model, db, single);
     fit::PigmentFitSummary summary;
     fit::PigmentSet set = fit::fit_global_pigments(model, prepared, options, &summary);
     nlohmann::json samples = nlohmann::json::array();

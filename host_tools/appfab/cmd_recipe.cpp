@@ -49,6 +49,11 @@ void register_recipe(CLI::App& app, Globals&) {
   sub->add_option("--max-fraction", mixture.max_fraction, "Largest fraction of any pigment")
       ->capture_default_str();
   sub->add_option("--k-reg", local_options.k_reg, "Local regulariser k_reg (§3.6)")->capture_default_str();
+  static double rho_weight = fit::ForwardModel{}.rho_weight;
+  sub->add_option("--rho-weight", rho_weight,
+                  "Weight of the reflectance term in the fit objective (1 = eq. 3.7 as printed)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   add_json_flag(sub, json);
 
   auto* pred = sub->add_subcommand("predict", "Predict the measurement of a recipe (preview before mixing)");
@@ -107,7 +112,8 @@ void register_recipe(CLI::App& app, Globals&) {
     const auto t0 = std::chrono::steady_clock::now();
     const fit::PigmentSet s = fit::read_pigments(pigments_path);
     const Measurement target = read_measurement(target_path);
-    const fit::ForwardModel model{&optics::RhoTable::builtin(), target.eta};
+    fit::ForwardModel model{&optics::RhoTable::builtin(), target.eta};
+    model.rho_weight = rho_weight;
     const fit::MaterialFit tf = fit::fit_material(model, target, fit::SingleFitOptions{});
     const auto bt = fit::band_targets(target, tf);
     const fit::MixtureResult lin = fit::linear_mixture(model, s, tf, bt, mixture);
@@ -126,6 +132,7 @@ void register_recipe(CLI::App& app, Globals&) {
       result = lr.mixture;
       used = lr.pigments;
     }
+    extra["rho_weight"] = rho_weight;
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     recipe::Recipe r;
     r.name = target.sample;

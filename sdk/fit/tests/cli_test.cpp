@@ -44,6 +44,16 @@ TEST(FitCli, SynthFitRecipePredictAndDilutionChain) {
   EXPECT_EQ(rec["format"], "appfab.recipe");
   EXPECT_NEAR(rec["concentrations"]["white"].get<double>(), 0.002, 0.0006);
   EXPECT_TRUE(rec["prediction"].contains("appearance_distance"));
+  EXPECT_EQ(rec["prediction"]["rho_weight"].get<double>(), 100.0);  // the default w_ρ (forward.h)
+  // Eq. 3.7 as printed (w_ρ = 1) is one option away, and recorded in the recipe.
+  r = run_command({appfab, "-q", "recipe", "--pigments", (dir / "p.json").string(), "--target",
+                   (dir / "m.json").string(), "--rho-weight", "1", "--out", (dir / "r1.json").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(appfab::read_file((dir / "r1.json").string()))["prediction"]["rho_weight"]
+                .get<double>(),
+            1.0);
+  r = run_command({appfab, "fit", "material", "--measurement", (dir / "m.json").string(), "--rho-weight", "0"});
+  EXPECT_EQ(r.exit_code, 2);  // not a positive number: a usage error
   r = run_command({appfab, "recipe", "predict", "--pigments", (dir / "p.json").string(), "--recipe",
                    (dir / "r.json").string(), "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
