@@ -19,13 +19,19 @@ namespace appfab::fit {
 
 inline constexpr double kMixAlbedoMax = 1.0 - 1e-9;
 
-// Residuals (scaled) and their derivatives with respect to α and σt. False when (α, σt) is not physical.
+// Residuals (scaled) and their derivatives with respect to α and σt (skipped, and evaluated in plain
+// doubles, when both derivative outputs are null). False when (α, σt) is not physical.
 inline bool residuals_and_partials(const ForwardModel& model, const BandTarget& target, double albedo,
                                    double sigma_t, double scale, double* residuals, double* d_albedo,
                                    double* d_sigma_t) {
   if (!(sigma_t > 0) || !(albedo > 0) || !std::isfinite(albedo) || !std::isfinite(sigma_t)) return false;
   bool clamped = false;
   if (albedo > kMixAlbedoMax) albedo = kMixAlbedoMax, clamped = true;
+  if (!d_albedo && !d_sigma_t) {  // residuals only (Ceres' trial steps): no Jets
+    appearance_residuals(model, target, albedo, sigma_t, residuals);
+    for (int i = 0; i < target.num_residuals(); ++i) residuals[i] *= scale;
+    return true;
+  }
   using J = ceres::Jet<double, 2>;
   const int n = target.num_residuals();
   std::vector<J> r(n);
@@ -64,9 +70,10 @@ class BandCost : public ceres::CostFunction {
       double ss = 0, sa = 0;
       for (std::size_t k = 0; k < components_; ++k) ss += s.conc[k] * params[k][0], sa += s.conc[k] * params[k][1];
       const double st = ss + sa;
-      std::vector<double> da(n), dt(n);
+      std::vector<double> da(jacobians ? n : 0), dt(jacobians ? n : 0);
       if (!(ss > 0) || !(st > 0) ||
-          !residuals_and_partials(*model_, *s.target, ss / st, st, s.scale, residuals + row0, da.data(), dt.data())) {
+          !residuals_and_partials(*model_, *s.target, ss / st, st, s.scale, residuals + row0,
+                                  jacobians ? da.data() : nullptr, jacobians ? dt.data() : nullptr)) {
         ok = false;
         return;
       }
@@ -120,9 +127,11 @@ class RecipeCost : public ceres::CostFunction {
       for (std::size_t k = 0; k < m; ++k) ss += x[k] * l.u[k], sa += x[k] * l.v[k];
       const double st = ss + sa;
       const int n = l.target->num_residuals(), row0 = offset_[b];
-      std::vector<double> da(n), dt(n);
+      const bool want = jacobians && jacobians[0];
+      std::vector<double> da(want ? n : 0), dt(want ? n : 0);
       if (!(ss > 0) || !(sa > 0) ||
-          !residuals_and_partials(*model_, *l.target, ss / st, st, 1.0, residuals + row0, da.data(), dt.data())) {
+          !residuals_and_partials(*model_, *l.target, ss / st, st, 1.0, residuals + row0,
+                                  want ? da.data() : nullptr, want ? dt.data() : nullptr)) {
         ok = false;
         return;
       }
