@@ -1,5 +1,6 @@
 // URI parsing, version replies and option checks shared by the USB transports. See transport.h.
 #include <charconv>
+#include <thread>
 
 #include "appfab/core/error.h"
 #include "appfab/fwusb/framing.h"
@@ -107,6 +108,45 @@ std::vector<DeviceInfo> list_devices(uint16_t vid, uint16_t pid) {
   auto h = list_hidapi(vid, pid);
   v.insert(v.end(), h.begin(), h.end());
   return v;
+}
+
+void ReopeningTransport::open_or_throw() {
+  if (open_now()) return;
+  close();
+  throw Error(ErrorCode::kNotFound, want_.to_string() + ": no such " + kind_ + " device attached" +
+                                        (not_opened_.empty() ? "" : " (" + not_opened_ + ")"));
+}
+
+void ReopeningTransport::reopen(int timeout_ms) {
+  check_timeout(uri_, timeout_ms);
+  close();
+  const auto deadline = Clock::now() + std::chrono::milliseconds(timeout_ms);
+  while (true) {
+    // libusb: a fresh context re-scans the bus, so a re-plugged device is found even where no
+    // udevd delivers hot-plug events (virtual-usb-lab pitfall 5); hidapi enumerates anew.
+    if (open_now()) return;
+    close();
+    if (Clock::now() >= deadline) {
+      throw Error(ErrorCode::kNotFound, want_.to_string() + ": " + kind_ + " device did not come back within " +
+                                            std::to_string(timeout_ms) + " ms");
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+}
+
+void ReopeningTransport::require_connected() const {
+  if (!connected()) {
+    throw Error(ErrorCode::kDevice,
+                (uri_.empty() ? want_.to_string() : uri_) + ": device gone (unplugged or reset); call reopen()");
+  }
+}
+
+Error ReopeningTransport::timeout(const char* what, int timeout_ms) const {
+  return Error(ErrorCode::kTimeout, uri_ + ": " + what + " timed out after " + std::to_string(timeout_ms) + " ms");
+}
+
+long long ReopeningTransport::remaining_ms(Clock::time_point deadline) {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
 }
 
 }  // namespace appfab::usb

@@ -15,7 +15,7 @@
 namespace appfab::usb {
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using Clock = ReopeningTransport::Clock;
 
 std::string narrow(const wchar_t* w) {
   std::string s;
@@ -49,19 +49,10 @@ std::vector<Found> enumerate(uint16_t vid, uint16_t pid) {
   return out;
 }
 
-class HidTransport final : public FrameTransport {
+class HidTransport final : public ReopeningTransport {
  public:
-  explicit HidTransport(DeviceUri uri) : want_(std::move(uri)) {
-    hid_start();
-    if (!open_now()) {
-      throw Error(ErrorCode::kNotFound, want_.to_string() + ": no such HID device attached" +
-                                            (not_opened_.empty() ? "" : " (" + not_opened_ + ")"));
-    }
-  }
+  explicit HidTransport(DeviceUri uri) : ReopeningTransport(std::move(uri), "HID") { hid_start(); }
   ~HidTransport() override { close(); }
-
-  std::string uri() const override { return uri_; }
-  bool connected() const override { return dev_ != nullptr && !gone_; }
 
   // hidraw writes block in the kernel (usbhid's interrupt/control OUT, bounded by its 5 s USB
   // timeout); a send that takes longer than timeout_ms is reported as a timeout afterwards.
@@ -75,10 +66,7 @@ class HidTransport final : public FrameTransport {
       fwusb::hid_encode_report(frame.data(), frame.size(), i, buf + 1);
       const int n = hid_write(dev_, buf, sizeof buf);
       if (n < 0) failed("send");
-      if (Clock::now() - t0 > std::chrono::milliseconds(timeout_ms)) {
-        throw Error(ErrorCode::kTimeout,
-                    uri_ + ": send timed out after " + std::to_string(timeout_ms) + " ms");
-      }
+      if (Clock::now() - t0 > std::chrono::milliseconds(timeout_ms)) throw timeout("send", timeout_ms);
     }
   }
 
@@ -88,12 +76,8 @@ class HidTransport final : public FrameTransport {
     const auto deadline = Clock::now() + std::chrono::milliseconds(timeout_ms);
     uint8_t report[fwusb::kHidReportSize];
     while (true) {
-      const auto left =
-          std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
-      if (left <= 0) {
-        throw Error(ErrorCode::kTimeout,
-                    uri_ + ": receive timed out after " + std::to_string(timeout_ms) + " ms");
-      }
+      const long long left = remaining_ms(deadline);
+      if (left <= 0) throw timeout("receive", timeout_ms);
       const int n = hid_read_timeout(dev_, report, sizeof report, static_cast<int>(left));
       if (n < 0) failed("receive");
       if (n == 0) continue;  // re-check the deadline
@@ -112,21 +96,8 @@ class HidTransport final : public FrameTransport {
     }
   }
 
-  void reopen(int timeout_ms) override {
-    check_timeout(uri_, timeout_ms);
-    close();
-    const auto deadline = Clock::now() + std::chrono::milliseconds(timeout_ms);
-    while (!open_now()) {
-      if (Clock::now() >= deadline) {
-        throw Error(ErrorCode::kNotFound, want_.to_string() + ": HID device did not come back within " +
-                                              std::to_string(timeout_ms) + " ms");
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
-  }
-
  private:
-  bool open_now() {
+  bool open_now() override {
     gone_ = false;
     not_opened_.clear();
     rx_.reset();
@@ -145,17 +116,11 @@ class HidTransport final : public FrameTransport {
     return false;
   }
 
-  void close() {
+  void close() override {
     if (dev_) hid_close(dev_);
     dev_ = nullptr;
   }
-
-  void require_connected() {
-    if (!connected()) {
-      throw Error(ErrorCode::kDevice, (uri_.empty() ? want_.to_string() : uri_) +
-                                          ": device gone (unplugged or reset); call reopen()");
-    }
-  }
+  bool is_open() const override { return dev_ != nullptr; }
 
   [[noreturn]] void failed(const char* what) {
     const std::string msg = hid_message(dev_);
@@ -176,17 +141,17 @@ class HidTransport final : public FrameTransport {
     throw Error(ErrorCode::kIo, uri_ + ": " + what + " failed: " + msg);
   }
 
-  DeviceUri want_;
   hid_device* dev_ = nullptr;
   fwusb::HidFrameAssembler rx_;
-  std::string uri_, path_, not_opened_;
-  bool gone_ = false;
+  std::string path_;
 };
 
 }  // namespace
 
 std::unique_ptr<FrameTransport> open_hidapi(const DeviceUri& uri) {
-  return std::make_unique<HidTransport>(uri);
+  auto t = std::make_unique<HidTransport>(uri);
+  t->open_or_throw();
+  return t;
 }
 
 std::vector<DeviceInfo> list_hidapi(uint16_t vid, uint16_t pid) {

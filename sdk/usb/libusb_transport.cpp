@@ -13,7 +13,7 @@
 namespace appfab::usb {
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using Clock = ReopeningTransport::Clock;
 constexpr int kControlTimeoutMs = 1000;
 
 std::string usb_error(int rc) {
@@ -68,19 +68,10 @@ int request_version(libusb_device_handle* h, int iface, uint8_t* out) {
                                  kControlTimeoutMs);
 }
 
-class LibusbTransport final : public FrameTransport {
+class LibusbTransport final : public ReopeningTransport {
  public:
-  LibusbTransport(DeviceUri uri, UsbOptions options) : want_(std::move(uri)), options_(options) {
-    if (!open_now()) {
-      close();
-      throw Error(ErrorCode::kNotFound, want_.to_string() + ": no such USB device attached" +
-                                            (not_opened_.empty() ? "" : " (" + not_opened_ + ")"));
-    }
-  }
+  LibusbTransport(DeviceUri uri, UsbOptions options) : ReopeningTransport(std::move(uri), "USB"), options_(options) {}
   ~LibusbTransport() override { close(); }
-
-  std::string uri() const override { return uri_; }
-  bool connected() const override { return handle_ != nullptr && !gone_; }
 
   void send(std::span<const uint8_t> frame, int timeout_ms) override {
     check_frame_and_timeout(uri_, frame.size(), timeout_ms);
@@ -96,8 +87,7 @@ class LibusbTransport final : public FrameTransport {
     const auto deadline = Clock::now() + std::chrono::milliseconds(timeout_ms);
     std::vector<uint8_t> buf(fwusb::kMaxFrameBytes + iface_.mps_in);
     while (true) {
-      const auto left =
-          std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
+      const long long left = remaining_ms(deadline);
       if (left <= 0) throw timeout("receive", timeout_ms);
       int n = 0;
       const int rc = libusb_bulk_transfer(handle_, iface_.ep_in, buf.data(), static_cast<int>(buf.size()), &n,
@@ -122,25 +112,8 @@ class LibusbTransport final : public FrameTransport {
     }
   }
 
-  void reopen(int timeout_ms) override {
-    check_timeout(uri_, timeout_ms);
-    close();
-    const auto deadline = Clock::now() + std::chrono::milliseconds(timeout_ms);
-    while (true) {
-      // A fresh libusb context re-scans the bus, so a re-plugged device is found even where no
-      // udevd delivers hot-plug events (virtual-usb-lab pitfall 5).
-      if (open_now()) return;
-      close();
-      if (Clock::now() >= deadline) {
-        throw Error(ErrorCode::kNotFound, want_.to_string() + ": device did not come back within " +
-                                              std::to_string(timeout_ms) + " ms");
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
-  }
-
  private:
-  bool open_now() {
+  bool open_now() override {
     gone_ = false;
     not_opened_.clear();
     int rc = libusb_init(&ctx_);
@@ -201,7 +174,9 @@ class LibusbTransport final : public FrameTransport {
     return true;
   }
 
-  void close() {
+  bool is_open() const override { return handle_ != nullptr; }
+
+  void close() override {
     if (handle_) {
       libusb_release_interface(handle_, iface_.number);
       libusb_close(handle_);
@@ -210,13 +185,6 @@ class LibusbTransport final : public FrameTransport {
     if (ctx_) {
       libusb_exit(ctx_);
       ctx_ = nullptr;
-    }
-  }
-
-  void require_connected() {
-    if (!connected()) {
-      throw Error(ErrorCode::kDevice, (uri_.empty() ? want_.to_string() : uri_) +
-                                          ": device gone (unplugged or reset); call reopen()");
     }
   }
 
@@ -230,11 +198,6 @@ class LibusbTransport final : public FrameTransport {
       throw Error(ErrorCode::kIo,
                   uri_ + ": send wrote " + std::to_string(n) + " of " + std::to_string(len) + " bytes");
     }
-  }
-
-  Error timeout(const char* what, int timeout_ms) const {
-    return Error(ErrorCode::kTimeout,
-                 uri_ + ": " + what + " timed out after " + std::to_string(timeout_ms) + " ms");
   }
 
   [[noreturn]] void failed(const char* what, int rc) {
@@ -266,20 +229,19 @@ class LibusbTransport final : public FrameTransport {
     throw Error(ErrorCode::kIo, uri_ + ": " + what + " failed: " + usb_error(rc));
   }
 
-  DeviceUri want_;
   UsbOptions options_;
   libusb_context* ctx_ = nullptr;
   libusb_device_handle* handle_ = nullptr;
   VendorInterface iface_;
   ProtocolVersion version_;
-  std::string uri_, not_opened_;
-  bool gone_ = false;
 };
 
 }  // namespace
 
 std::unique_ptr<FrameTransport> open_libusb(const DeviceUri& uri, const UsbOptions& options) {
-  return std::make_unique<LibusbTransport>(uri, options);
+  auto t = std::make_unique<LibusbTransport>(uri, options);
+  t->open_or_throw();
+  return t;
 }
 
 std::vector<DeviceInfo> list_libusb(uint16_t vid, uint16_t pid) {
