@@ -4,15 +4,10 @@ appfab_add_library(mesh
   INCLUDE_DIR ${APPFAB_GEOMETRY_INCLUDE_DIR}
   PUBLIC_LIBS appfab::core appfab::io
   PRIVATE_LIBS CGAL::CGAL)
-# With oneTBB (Debian libtbb-dev) CGAL runs the self-intersection test on all cores
-# (Parallel_if_available_tag in check.cpp); without it the same test runs sequentially.
-find_package(TBB QUIET)
-if(TBB_FOUND)
-  include(CGAL_TBB_support)
-endif()
-if(TARGET CGAL::TBB_support)
-  target_link_libraries(appfab_mesh PRIVATE CGAL::TBB_support)
-endif()
+# The self-intersection test runs CGAL's sequential code on xy tiles, several tiles at a time on
+# std::threads (check.cpp): no oneTBB needed.
+find_package(Threads REQUIRED)
+target_link_libraries(appfab_mesh PRIVATE Threads::Threads)
 
 appfab_add_test(mesh_tests SOURCES tests/solid_test.cpp LIBS appfab::mesh)
 # The independent mesh checker (Debian admesh): the STL test runs it when it is installed.

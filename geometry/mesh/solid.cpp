@@ -1,4 +1,5 @@
 // Height-field solids and their writers (no CGAL here: see check.cpp).
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -8,6 +9,102 @@
 #include "appfab/mesh/solid.h"
 
 namespace appfab::mesh {
+
+namespace {
+
+// The bottom (z = 0) under an nx × ny grid whose rim bottom vertices are `bottom` (in the rim order
+// of build_grid_solid), faces counter-clockwise seen from below.
+//
+// A coarse grid at z = 0 with lines every kBottomStep samples (and on the last sample); its nodes on
+// the rim are the rim's bottom vertices, its interior nodes are new vertices. Each coarse cell is
+// fanned from one corner: a cell on the rim also holds the rim vertices of its rim edge(s), and
+// its fan starts at the corner that lies on no rim edge of the cell (there is one: with at least 2
+// coarse cells a direction no cell touches both opposite rims), so no triangle is degenerate.
+// Every bottom triangle therefore spans at most kBottomStep samples a direction: its bounding box
+// overlaps only those of nearby faces, which keeps the self-intersection check (check.cpp) local;
+// a single fan from the centre would make every pair of its ~4·n triangles a candidate pair.
+// Grids with fewer than 3 samples a direction use that centre fan (they are tiny).
+constexpr int kBottomStep = 32;
+
+void add_bottom(Solid& s, const std::vector<double>& xs, const std::vector<double>& ys,
+                const std::vector<std::uint32_t>& bottom) {
+  const int nx = static_cast<int>(xs.size()), ny = static_cast<int>(ys.size());
+  if (nx < 3 || ny < 3) {
+    const auto centre = static_cast<std::uint32_t>(s.vertices.size());
+    s.vertices.push_back({0.5 * (xs.front() + xs.back()), 0.5 * (ys.front() + ys.back()), 0.0});
+    for (std::size_t k = 0; k < bottom.size(); ++k)
+      s.faces.push_back({centre, bottom[(k + 1) % bottom.size()], bottom[k]});
+    return;
+  }
+  // Bottom vertex of rim sample (i, j), from its position in the rim order.
+  auto rim_bottom = [&](int i, int j) -> std::uint32_t {
+    std::size_t k;
+    if (j == 0 && i < nx - 1)
+      k = static_cast<std::size_t>(i);
+    else if (i == nx - 1 && j < ny - 1)
+      k = static_cast<std::size_t>(nx - 1 + j);
+    else if (j == ny - 1 && i > 0)
+      k = static_cast<std::size_t>(nx - 1 + ny - 1 + (nx - 1 - i));
+    else
+      k = static_cast<std::size_t>(2 * (nx - 1) + ny - 1 + (ny - 1 - j));  // i == 0, j > 0
+    return bottom[k];
+  };
+  auto lines = [](int n) {
+    const int step = std::min(kBottomStep, (n - 1) / 2);  // >= 2 coarse cells
+    std::vector<int> at;
+    for (int k = 0; k < n - 1; k += step) at.push_back(k);
+    at.push_back(n - 1);
+    return at;
+  };
+  const std::vector<int> cx = lines(nx), cy = lines(ny);
+  const int mx = static_cast<int>(cx.size()), my = static_cast<int>(cy.size());
+  std::vector<std::uint32_t> node(static_cast<std::size_t>(mx) * my);
+  for (int b = 0; b < my; ++b)
+    for (int a = 0; a < mx; ++a) {
+      const int i = cx[a], j = cy[b];
+      auto& id = node[static_cast<std::size_t>(b) * mx + a];
+      if (a == 0 || a == mx - 1 || b == 0 || b == my - 1) {
+        id = rim_bottom(i, j);
+      } else {
+        id = static_cast<std::uint32_t>(s.vertices.size());
+        s.vertices.push_back({xs[i], ys[j], 0.0});
+      }
+    }
+  std::vector<std::uint32_t> poly;
+  for (int b = 0; b + 1 < my; ++b)
+    for (int a = 0; a + 1 < mx; ++a) {
+      const bool low = b == 0, high = b + 2 == my, left = a == 0, right = a + 2 == mx;
+      const int i0 = cx[a], i1 = cx[a + 1], j0 = cy[b], j1 = cy[b + 1];
+      // The cell's boundary counter-clockwise seen from above, starting at its corner (i0, j0);
+      // rim edges carry every rim vertex, inner edges only their ends. corner[c]: index in poly.
+      poly.clear();
+      int corner[4];
+      corner[0] = 0;
+      for (int i = i0; i < i1; ++i)
+        if (low || i == i0)
+          poly.push_back(low ? rim_bottom(i, j0) : node[static_cast<std::size_t>(b) * mx + a]);
+      corner[1] = static_cast<int>(poly.size());
+      for (int j = j0; j < j1; ++j)
+        if (right || j == j0)
+          poly.push_back(right ? rim_bottom(i1, j) : node[static_cast<std::size_t>(b) * mx + a + 1]);
+      corner[2] = static_cast<int>(poly.size());
+      for (int i = i1; i > i0; --i)
+        if (high || i == i1)
+          poly.push_back(high ? rim_bottom(i, j1) : node[static_cast<std::size_t>(b + 1) * mx + a + 1]);
+      corner[3] = static_cast<int>(poly.size());
+      for (int j = j1; j > j0; --j)
+        if (left || j == j1)
+          poly.push_back(left ? rim_bottom(i0, j) : node[static_cast<std::size_t>(b + 1) * mx + a]);
+      // Fan corner: on no rim edge of this cell (x side away from a left rim, y side away from a
+      // low rim). Corners 0..3: (i0, j0), (i1, j0), (i1, j1), (i0, j1).
+      const int apex = left ? (low ? 2 : 1) : (low ? 3 : 0);
+      const int p = static_cast<int>(poly.size()), at = corner[apex];
+      for (int t = 1; t + 1 < p; ++t)  // clockwise from above = counter-clockwise from below
+        s.faces.push_back({poly[at], poly[(at + t + 1) % p], poly[(at + t) % p]});
+    }
+}
+
+}  // namespace
 
 Solid build_heightfield_solid(const HeightMap& top) {
   top.validate();
@@ -55,17 +152,14 @@ Solid build_grid_solid(const std::vector<double>& xs, const std::vector<double>&
     bottom[k] = static_cast<std::uint32_t>(s.vertices.size());
     s.vertices.push_back({v[0], v[1], 0.0});
   }
-  const auto centre = static_cast<std::uint32_t>(s.vertices.size());
-  s.vertices.push_back({0.5 * (xs.front() + xs.back()), 0.5 * (ys.front() + ys.back()), 0.0});
   const std::size_t r = rim.size();
   for (std::size_t k = 0; k < r; ++k) {
     const std::size_t k1 = (k + 1) % r;
     // Side wall quad (rim k, rim k1, bottom k1, bottom k), outward normal: rim runs CCW from above.
     s.faces.push_back({rim[k], bottom[k], bottom[k1]});
     s.faces.push_back({rim[k], bottom[k1], rim[k1]});
-    // Bottom fan, seen from below (−z) counter-clockwise.
-    s.faces.push_back({centre, bottom[k1], bottom[k]});
   }
+  add_bottom(s, xs, ys, bottom);
   return s;
 }
 

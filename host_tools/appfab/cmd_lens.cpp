@@ -66,18 +66,25 @@ void run_design(LensArgs& a) {
     };
     r.seconds["mesh_build"] = since(tm);
     constexpr double kStlMarginMm = 1.0;  // STL: every coordinate > 0 (positive octant)
-    // The STL and OBJ bytes are formatted on another thread while CGAL checks the solid; they reach
-    // the disk only after every check has passed.
+    // The STL and OBJ bytes are formatted and written (atomically, fsync'ed) on another thread
+    // while CGAL checks the solid, under names that say they are unchecked; only once every check
+    // has passed are they renamed to lens.stl / lens.obj (a failed check removes them).
+    const std::string stl_path = (dir / "lens.stl").string(), obj_path = (dir / "lens.obj").string();
+    const std::string stl_unchecked = stl_path + ".unchecked", obj_unchecked = obj_path + ".unchecked";
     auto t_fmt = std::chrono::steady_clock::now();
-    struct Formatted {
-      std::string stl, obj;
-      double seconds;
+    struct Staged {
+      double seconds_format, seconds_write;
     };
-    auto bytes = std::async(std::launch::async, [&solid, since, t_fmt] {
-      Formatted b{mesh::stl_binary_bytes(solid, {kStlMarginMm, kStlMarginMm, kStlMarginMm}),
-                  mesh::obj_text(solid), 0};
-      b.seconds = since(t_fmt);
-      return b;
+    auto staged = std::async(std::launch::async, [&] {
+      Staged st{};
+      std::string stl = mesh::stl_binary_bytes(solid, {kStlMarginMm, kStlMarginMm, kStlMarginMm});
+      std::string obj = mesh::obj_text(solid);
+      st.seconds_format = since(t_fmt);
+      const auto t_w = std::chrono::steady_clock::now();
+      write_file_atomic(stl_unchecked, stl);
+      write_file_atomic(obj_unchecked, obj);
+      st.seconds_write = since(t_w);
+      return st;
     });
     const auto t_check = std::chrono::steady_clock::now();
     const mesh::SolidCheck check = mesh::check_solid(solid);
@@ -86,13 +93,19 @@ void run_design(LensArgs& a) {
     r.seconds["mesh_check_validity"] = check.seconds_validity;
     r.seconds["mesh_check_orientation_volume"] = check.seconds_orientation_volume;
     r.seconds["mesh_check_self_intersection"] = check.seconds_self_intersection;
-    const Formatted formatted = bytes.get();
-    r.seconds["mesh_format"] = formatted.seconds;
-    mesh::require_valid_solid(check, (dir / "lens.stl").string());
-    const auto t_write = std::chrono::steady_clock::now();
-    write_file_atomic((dir / "lens.stl").string(), formatted.stl);
-    write_file_atomic((dir / "lens.obj").string(), formatted.obj);
-    r.seconds["mesh_write"] = since(t_write);
+    const auto t_wait = std::chrono::steady_clock::now();
+    const Staged st = staged.get();
+    r.seconds["mesh_format"] = st.seconds_format;
+    r.seconds["mesh_write"] = st.seconds_write;
+    r.seconds["mesh_wait_for_files"] = since(t_wait);
+    if (!check.ok()) {
+      std::error_code ignored;
+      std::filesystem::remove(stl_unchecked, ignored);
+      std::filesystem::remove(obj_unchecked, ignored);
+    }
+    mesh::require_valid_solid(check, stl_path);
+    commit_temporary(stl_unchecked, stl_path);
+    commit_temporary(obj_unchecked, obj_path);
     mesh_doc = {{"closed", check.closed},
                 {"outward_oriented", check.outward},
                 {"self_intersecting", check.self_intersecting},

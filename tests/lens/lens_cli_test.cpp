@@ -50,6 +50,13 @@ TEST_F(LensCli, ExampleDesignSimulate) {
   EXPECT_EQ(lens["surface"], "surface.exr");
   // STL size: 84 + 50 bytes per face.
   EXPECT_EQ(fs::file_size(dir / "d" / "lens.stl"), 84 + 50 * rep["mesh"]["faces"].get<std::uintmax_t>());
+  // The STL and OBJ are written beside the checks under "*.unchecked" names and renamed once the
+  // checks pass: nothing of that kind (nor a temporary) is left behind.
+  for (const auto& e : fs::directory_iterator(dir / "d")) {
+    const std::string name = e.path().filename().string();
+    EXPECT_EQ(name.find(".unchecked"), std::string::npos) << name;
+    EXPECT_EQ(name.find(".tmp."), std::string::npos) << name;
+  }
 
   // The simulator, working from lens.json alone, reproduces the design's numbers.
   r = run_command({appfab, "-q", "lens", "simulate", "--lens", (dir / "d" / "lens.json").string(), "--source",

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -72,6 +74,105 @@ TEST(Solid, NonPositiveHeightIsRefusedByName) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("(2, 1)"), std::string::npos);
   }
+}
+
+TEST(Solid, BottomIsAGradedGridOfLocalTrianglesForEverySize) {
+  // Sizes below and above the 32-sample coarse step, square and thin, odd and even.
+  for (const auto& [nx, ny] :
+       std::vector<std::pair<int, int>>{{2, 2}, {2, 7}, {3, 3}, {5, 4}, {3, 90}, {70, 45}, {130, 97}}) {
+    HeightMap m(nx, ny, 0.25, 0.0, 0.0, 1.5f);
+    const Solid s = build_heightfield_solid(m);
+    const double w = 0.25 * (nx - 1), h = 0.25 * (ny - 1);
+    EXPECT_NEAR(signed_volume_mm3(s), w * h * 1.5, 1e-9 * w * h) << nx << "x" << ny;
+    const SolidCheck c = check_solid(s);
+    EXPECT_TRUE(c.ok()) << nx << "x" << ny;
+    EXPECT_EQ(static_cast<long>(c.vertices) - static_cast<long>(c.faces) / 2, 2) << nx << "x" << ny;
+    double bottom_area = 0;
+    for (const auto& f : s.faces) {
+      const auto &a = s.vertices[f[0]], &b = s.vertices[f[1]], &q = s.vertices[f[2]];
+      if (a[2] != 0 || b[2] != 0 || q[2] != 0) continue;
+      // Seen from below (−z) counter-clockwise: negative signed area seen from above.
+      const double area = 0.5 * ((b[0] - a[0]) * (q[1] - a[1]) - (b[1] - a[1]) * (q[0] - a[0]));
+      EXPECT_LT(area, 0) << nx << "x" << ny;
+      bottom_area -= area;
+      if (nx >= 3 && ny >= 3) {  // graded bottom: no triangle spans more than 32 samples
+        EXPECT_LE(std::max({a[0], b[0], q[0]}) - std::min({a[0], b[0], q[0]}), 32 * 0.25 + 1e-12);
+        EXPECT_LE(std::max({a[1], b[1], q[1]}) - std::min({a[1], b[1], q[1]}), 32 * 0.25 + 1e-12);
+      }
+    }
+    EXPECT_NEAR(bottom_area, w * h, 1e-9 * w * h) << nx << "x" << ny;
+  }
+}
+
+// A solid whose top is pierced: one top vertex moved by (dx, dy, dz) mm after the solid is built.
+Solid with_vertex_moved(const Solid& s, std::size_t v, double dx, double dy, double dz) {
+  Solid t = s;
+  t.vertices[v][0] += dx;
+  t.vertices[v][1] += dy;
+  t.vertices[v][2] += dz;
+  return t;
+}
+
+TEST(Check, TiledSelfIntersectionEqualsTheWholeMeshTest) {
+  // One tile holding every face in order is CGAL's whole-mesh does_self_intersect; 8 faces a tile
+  // splits a 20 × 20 grid into ~100 tiles, so most intersecting pairs straddle tile borders.
+  const Solid base = build_heightfield_solid(bumpy(20, 7));
+  std::mt19937_64 rng(11);
+  std::uniform_int_distribution<int> pick(0, 20 * 20 - 1);
+  std::uniform_real_distribution<double> shift(-3.0, 3.0), lift(-4.0, 1.0);
+  CheckOptions whole, tiled, tiled_one_thread;
+  whole.faces_per_tile = std::size_t{1} << 40;
+  tiled.faces_per_tile = 8;
+  tiled_one_thread.faces_per_tile = 8;
+  tiled_one_thread.threads = 1;
+  int hits = 0, clean = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const Solid s = with_vertex_moved(base, static_cast<std::size_t>(pick(rng)), shift(rng), shift(rng),
+                                      trial % 4 == 0 ? 0.0 : lift(rng));
+    const SolidCheck a = check_solid(s, whole), b = check_solid(s, tiled),
+                     c = check_solid(s, tiled_one_thread);
+    ASSERT_TRUE(a.valid && a.closed) << trial;
+    EXPECT_EQ(a.self_intersecting, b.self_intersecting) << trial;
+    EXPECT_EQ(a.self_intersecting, c.self_intersecting) << trial;
+    (a.self_intersecting ? hits : clean)++;
+  }
+  // Both answers occur, so the comparison means something.
+  EXPECT_GT(hits, 5);
+  EXPECT_GT(clean, 2);
+}
+
+TEST(Check, FindsAPierceThroughTheBottomAndAFoldAcrossTiles) {
+  const Solid base = build_heightfield_solid(bumpy(40, 9));
+  CheckOptions tiled;
+  tiled.faces_per_tile = 16;
+  EXPECT_FALSE(check_solid(base, tiled).self_intersecting);
+  // Vertex (20, 20) pushed 10 mm down: its top faces cross the bottom (z = 0).
+  EXPECT_TRUE(check_solid(with_vertex_moved(base, 20 * 40 + 20, 0, 0, -10.0), tiled).self_intersecting);
+  // Vertex (5, 5) dragged 8 mm (16 samples) sideways over its neighbours: the top folds over itself.
+  EXPECT_TRUE(check_solid(with_vertex_moved(base, 5 * 40 + 5, 8.0, 0, 0), tiled).self_intersecting);
+}
+
+TEST(Check, OptionsAreValidatedByName) {
+  const Solid s = build_heightfield_solid(bumpy(4, 1));
+  CheckOptions o;
+  o.faces_per_tile = 0;
+  try {
+    check_solid(s, o);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("faces_per_tile"), std::string::npos);
+  }
+  o = {};
+  o.threads = -1;
+  EXPECT_THROW(check_solid(s, o), Error);
+}
+
+TEST(Check, NonFiniteCoordinateIsNotValid) {
+  Solid s = build_heightfield_solid(bumpy(4, 2));
+  s.vertices[3][2] = std::nan("");
+  const SolidCheck c = check_solid(s);
+  EXPECT_FALSE(c.valid);
+  EXPECT_FALSE(c.ok());
 }
 
 TEST(Writers, BinaryStlLayoutAndObj) {

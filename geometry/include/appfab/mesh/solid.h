@@ -5,11 +5,16 @@
 //   build_heightfield_solid(top): a triangle mesh in mm whose top is the height map's samples
 //   (vertex at (x_mm(i), y_mm(j), z), each grid cell split along the diagonal from sample (i, j+1)
 //   to (i+1, j) — the triangulation of lens/surface.h), whose bottom is the plane z = 0 (a fan
-//   from the footprint's centre to the rim vertices: no interior vertices) and whose four side
-//   walls join the rim to the bottom. Faces are oriented counter-clockwise seen from outside.
-//   Requires every z > 0 and at least 2 × 2 samples (Error(kInvalidArgument) naming the sample).
-//   check_solid: builds a CGAL Surface_mesh and reports closed, outward orientation, self-
-//   intersection (exact predicates), volume (mm³) and whether it is a valid polygon mesh.
+//   with the rim vertices and a coarse grid of interior vertices every 32 samples, so that no
+//   bottom triangle spans more than 32 samples a direction; grids of fewer than 3 × 3 samples get a
+//   fan from the centre) and whose four side walls join the rim to the bottom. Faces are oriented
+//   counter-clockwise seen from outside. Requires every z > 0 and at least 2 × 2 samples
+//   (Error(kInvalidArgument) naming the sample). check_solid: builds a CGAL Surface_mesh and reports closed,
+//   outward orientation, self- intersection (exact predicates), volume (mm³) and whether it is a valid
+//   polygon mesh (a non-finite coordinate or a non-manifold face makes it not valid). The self-intersection
+//   test is CGAL's does_self_intersect run on xy tiles of about options.faces_per_tile faces, on
+//   options.threads threads (0: all cores): exactly the whole-mesh answer (proof in check.cpp),
+//   for any tile size and thread count.
 //   require_valid_solid throws Error(kInternal) naming the failed check. Writers are atomic;
 //   write_stl_binary translates by offset_mm (so that a printer's "positive octant" holds),
 //   write_obj writes the mesh as is (1-based indices, 9 significant digits). check_solid runs the
@@ -49,7 +54,12 @@ Solid build_grid_solid(const std::vector<double>& xs, const std::vector<double>&
                        const std::vector<float>& z);
 // Signed volume by the divergence theorem (no CGAL), mm³.
 double signed_volume_mm3(const Solid& solid);
-SolidCheck check_solid(const Solid& solid);
+struct CheckOptions {
+  std::size_t faces_per_tile = 8192;  // self-intersection tiles (>= 1); only the speed depends on it
+  int threads = 0;                    // 0: std::thread::hardware_concurrency()
+  void validate() const;              // Error(kInvalidArgument) naming the field
+};
+SolidCheck check_solid(const Solid& solid, const CheckOptions& options = {});
 void require_valid_solid(const SolidCheck& check, const std::string& what);
 
 void write_stl_binary(const std::string& path, const Solid& solid, const std::array<double, 3>& offset_mm);
