@@ -12,3 +12,8 @@ appfab_add_test(lens_tests
   LIBS appfab::lens)
 
 appfab_add_benchmark(bench_lens SOURCES bench/bench_lens.cpp LIBS appfab::lens)
+
+# matching.cpp: the eq. 4.1 score loop (score_row) selects between computed values; GCC vectorises
+# that only when FP operations may be evaluated speculatively. -fno-trapping-math allows it and
+# changes no value (no contraction or reassociation: only FP exception flags are no longer kept).
+set_source_files_properties(matching.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)

@@ -64,6 +64,29 @@ __attribute__((target_clones("avx2", "default"))) void correlate(const float* ti
   }
 }
 
+// One row of eq. 4.1 scores: row[k] = max(0, Σ T² − 2·acc[k] + Σ S²) + λ·M_s, Σ S² over the p × p
+// window at offset k from the summed-area table rows sat_top / sat_bot, M_s = 1/(m² − R_x² − R_y²)
+// − 1/m² (m2r = m² − R_y², rx2[k] = R_x², inv_m2 = 1/m²; 1e30 where the denominator is ≤ 0).
+// The division is done for every k (its result is discarded where the denominator is ≤ 0), so the
+// loop vectorises (AVX2 clone: 4 doubles a step); every value is the same IEEE operation either way.
+__attribute__((target_clones("avx2", "default"))) void score_row(int wx, int p, double t_sq, double m2r,
+                                                                 double inv_m2, double lambda,
+                                                                 const double* __restrict rx2,
+                                                                 const double* __restrict sat_top,
+                                                                 const double* __restrict sat_bot,
+                                                                 const float* __restrict acc,
+                                                                 float* __restrict row) {
+  for (int k = 0; k < wx; ++k) {
+    const double denom = m2r - rx2[k];
+    const double inside = 1.0 / denom - inv_m2;
+    const double ms = denom > 0 ? inside : 1e30;  // M_s
+    const double s_sq = sat_bot[k + p] - sat_bot[k] - sat_top[k + p] + sat_top[k];
+    const double d = t_sq - 2.0 * acc[k] + s_sq;
+    const double md = 0.0 < d ? d : 0.0;  // eq. 4.1; = std::max(0.0, d)
+    row[k] = static_cast<float>(md + lambda * ms);
+  }
+}
+
 struct ScaledSource {
   double scale = 1, pitch_mm = 1;
   int pad = 0, radius = 0;
@@ -199,13 +222,8 @@ MatchResult match_facets(const LensSetup& setup, const ImageF& source, const Ima
           const double* sat_top = ss.sat.data() + static_cast<std::size_t>(v0 + dy) * w1 + (u0 - rad);
           const double* sat_bot = ss.sat.data() + static_cast<std::size_t>(v0 + dy + p) * w1 + (u0 - rad);
           const float* arow = acc.data() + static_cast<std::size_t>(dy + rad) * wxp;
-          for (int k = 0; k < wx; ++k) {
-            const double denom = m2r - rx2[k];
-            const double ms = denom > 0 ? 1.0 / denom - 1.0 / (m_px * m_px) : 1e30;  // M_s
-            const double s_sq = sat_bot[k + p] - sat_bot[k] - sat_top[k + p] + sat_top[k];
-            const double md = std::max(0.0, t_sq - 2.0 * arow[k] + s_sq);  // eq. 4.1
-            row[k] = static_cast<float>(md + lambda * ms);
-          }
+          score_row(wx, p, t_sq, m2r, 1.0 / (m_px * m_px), lambda, rx2.data(), sat_top, sat_bot, arow,
+                    row.data());
           count += static_cast<std::uint64_t>(wx);
           for (int k = 0; k < wx; ++k) {
             if (static_cast<int>(heap.size()) == options.keep && !(row[k] <= heap.front().score)) continue;
