@@ -11,7 +11,7 @@ appfab_add_test(lens_tests
           tests/simulate_test.cpp tests/design_test.cpp
   LIBS appfab::lens)
 
-appfab_add_benchmark(bench_lens SOURCES bench/bench_lens.cpp LIBS appfab::lens)
+appfab_add_benchmark(bench_lens SOURCES bench/bench_lens.cpp LIBS appfab::lens appfab::mesh)
 
 # matching.cpp: the eq. 4.1 score loop (score_row) selects between computed values; GCC vectorises
 # that only when FP operations may be evaluated speculatively. -fno-trapping-math allows it and

@@ -3,12 +3,14 @@
 //   --benchmark_filter=Design/128 for the end-to-end figure; every stage is also timed alone.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <map>
 #include <string>
 
 #include "appfab/core/progress.h"
 #include "appfab/lens/design.h"
 #include "appfab/lens/example.h"
+#include "appfab/mesh/solid.h"
 
 namespace appfab::lens {
 namespace {
@@ -68,6 +70,45 @@ void BM_Simulate(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * px * px);
 }
 BENCHMARK(BM_Simulate)->Arg(1024)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The mesh stage's CGAL checks (mesh/check.cpp) on a solid of the N = 128 × 11 × 11 layout
+// (1408² top samples, ~4·10⁶ faces): each lenslet a tilted paraboloid, a step between facets.
+// Arg: faces per self-intersection tile (the default 8192, or 2⁴⁰: one tile, i.e. CGAL's
+// sequential does_self_intersect on the whole mesh). Run with
+//   bench_lens --benchmark_filter=MeshCheck
+void BM_MeshCheck(benchmark::State& state) {
+  const LensSurface layout(setup_for(128), 20.0f);
+  const int S = layout.samples, q = layout.per_facet;
+  std::vector<double> xs(S), ys(S);
+  for (int k = 0; k < S; ++k) xs[k] = ys[k] = layout.x_mm(k);
+  std::vector<float> zs(static_cast<std::size_t>(S) * S);
+  for (int j = 0; j < S; ++j)
+    for (int i = 0; i < S; ++i) {
+      const int fi = i / q, fj = j / q;
+      const double u = (i % q) / (q - 1.0) - 0.5, v = (j % q) / (q - 1.0) - 0.5;
+      const double tilt = 0.6 * std::sin(0.7 * fi + 1.3 * fj),
+                   depth = 0.3 + 0.1 * std::cos(0.9 * fi - 0.4 * fj);
+      zs[static_cast<std::size_t>(j) * S + i] = static_cast<float>(
+          29.0 + 8.0 * std::sin(0.05 * fi) * std::cos(0.04 * fj) + tilt * (u - v) - depth * (u * u + v * v));
+    }
+  const mesh::Solid solid = mesh::build_grid_solid(xs, ys, zs);
+  mesh::CheckOptions o;
+  o.faces_per_tile = static_cast<std::size_t>(state.range(0));
+  mesh::SolidCheck c;
+  for (auto _ : state) c = mesh::check_solid(solid, o);
+  state.counters["faces"] = static_cast<double>(c.faces);
+  state.counters["ok"] = c.ok() ? 1 : 0;
+  state.counters["s_build"] = c.seconds_build;
+  state.counters["s_validity"] = c.seconds_validity;
+  state.counters["s_self_intersection"] = c.seconds_self_intersection;
+}
+BENCHMARK(BM_MeshCheck)
+    ->Arg(8192)
+    ->Arg(int64_t{1} << 40)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace appfab::lens
