@@ -52,6 +52,7 @@ namespace PMP = CGAL::Polygon_mesh_processing;
 // tile — true for build_grid_solid's solids, whose bottom is a graded grid, not one big fan.
 bool tiled_self_intersection(const Mesh& m, const Solid& solid, const CheckOptions& o) {
   const std::size_t nf = solid.faces.size();
+  if (nf == 0) return false;
   double x0 = solid.vertices.front()[0], x1 = x0, y0 = solid.vertices.front()[1], y1 = y0;
   for (const auto& v : solid.vertices) {
     x0 = std::min(x0, v[0]), x1 = std::max(x1, v[0]);

@@ -167,6 +167,12 @@ TEST(Check, OptionsAreValidatedByName) {
   EXPECT_THROW(check_solid(s, o), Error);
 }
 
+TEST(Check, EmptySolidHasNoSelfIntersectionAndNoVolume) {
+  const SolidCheck c = check_solid(Solid{});
+  EXPECT_FALSE(c.self_intersecting);
+  EXPECT_FALSE(c.ok());  // volume 0
+}
+
 TEST(Check, NonFiniteCoordinateIsNotValid) {
   Solid s = build_heightfield_solid(bumpy(4, 2));
   s.vertices[3][2] = std::nan("");
