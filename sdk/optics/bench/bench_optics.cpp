@@ -57,21 +57,39 @@ void BM_QdProfile256(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(qd_profile(0.995, 1.3, 1.41, d, r));
   state.SetItemsProcessed(std::int64_t(state.iterations()));
 }
-BENCHMARK(BM_QdProfile256)->Arg(0)->Arg(5)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_QdProfile256)->Arg(0)->Arg(5)->Arg(30)->Unit(benchmark::kMicrosecond);
 
+// Jets (the fitter's parameters), one call per radius; /0 = semi-infinite, /5 and /30 = slabs (mm).
 void BM_QdProfile256Jet(benchmark::State& state) {
   using J = ceres::Jet<double, 2>;
   std::vector<double> r(256);
   for (int i = 0; i < 256; ++i) r[i] = 0.9 + 0.05 * i;
+  const double d = state.range(0) == 0 ? kInf : double(state.range(0));
   for (auto _ : state) {
-    const QdGaussians<J> g = qd_gaussians(J(0.995, 0), J(1.3, 1), 1.41, kInf);
+    const QdGaussians<J> g = qd_gaussians(J(0.995, 0), J(1.3, 1), 1.41, d);
     J s(0.0);
     for (double x : r) s += g(x);
     benchmark::DoNotOptimize(s);
   }
   state.SetItemsProcessed(std::int64_t(state.iterations()));
 }
-BENCHMARK(BM_QdProfile256Jet)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_QdProfile256Jet)->Arg(0)->Arg(5)->Arg(30)->Unit(benchmark::kMicrosecond);
+
+// Jets through QdGaussians::profile (all radii at once, as fit::ForwardModel::profile calls it).
+void BM_QdProfile256JetVector(benchmark::State& state) {
+  using J = ceres::Jet<double, 2>;
+  std::vector<double> r(256);
+  for (int i = 0; i < 256; ++i) r[i] = 0.9 + 0.05 * i;
+  const double d = state.range(0) == 0 ? kInf : double(state.range(0));
+  std::vector<J> out(r.size());
+  for (auto _ : state) {
+    const QdGaussians<J> g = qd_gaussians(J(0.995, 0), J(1.3, 1), 1.41, d);
+    g.profile(r, out.data());
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.SetItemsProcessed(std::int64_t(state.iterations()));
+}
+BENCHMARK(BM_QdProfile256JetVector)->Arg(0)->Arg(5)->Arg(30)->Unit(benchmark::kMicrosecond);
 
 void BM_RhoLookupWithDerivatives(benchmark::State& state) {
   using J = ceres::Jet<double, 2>;

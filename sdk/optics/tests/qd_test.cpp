@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "../gauss_legendre.h"
+#include "../qd_reference.h"
 #include "appfab/core/error.h"
 #include "appfab/optics/fresnel.h"
 
@@ -127,6 +128,65 @@ TEST(QuantizedDiffusion, ErfcxIsAccurateAcrossTheBranchSwitch) {
   EXPECT_NEAR(detail::erfcx(x) * x * std::sqrt(M_PI), 1 - s + 3 * s * s - 15 * s * s * s, 1e-15);
 }
 
+// The fast path (image truncation by a proven bound, Cody erfcx, the run recurrence, hand-accumulated
+// Jet derivatives) against the reference implementation (qd_reference.h: every image within 8
+// standard deviations, continued-fraction erfcx, direct sums in Jets) over the brief's grid:
+// alpha 0.9-0.99999, sigma_t 1-2000 /mm, d 0.5 mm - inf, r 0.05-20 mm (an equally spaced run, and
+// irregular, repeated and unsorted radii). Values and both Jet derivatives agree to 1e-6 relative
+// above an absolute floor of 1e-15 of the largest |value| (|derivative|) of the case: below it the
+// reference is rounding noise itself (late slab Gaussians cancel between images to ~1e-16 of the
+// early weights; the reference even returns negative R there).
+TEST(QuantizedDiffusion, FastPathMatchesReferenceOverTheParameterGrid) {
+  using J = ceres::Jet<double, 2>;
+  std::vector<double> r;
+  for (int i = 1; i <= 400; ++i) r.push_back(0.05 * i);
+  for (double x : {0.0, 0.07, 0.3, 0.3, 2.0, 1.1, 7.77, 19.5, 0.05}) r.push_back(x);
+  int cases = 0;
+  for (double alpha : {0.9, 0.99, 0.999, 0.9999, 0.99999}) {
+    for (double st : {1.0, 10.0, 100.0, 2000.0}) {
+      for (double d : {0.5, 2.0, 5.0, 30.0, kInf}) {
+        const QdGaussians<J> fast = qd_gaussians(J(alpha, 0), J(st, 1), 1.41, d);
+        const QdGaussians<J> ref = reference::qd_gaussians_reference(J(alpha, 0), J(st, 1), 1.41, d);
+        ASSERT_EQ(fast.weight.size(), ref.weight.size());
+        std::vector<J> got(r.size()), want(r.size());
+        fast.profile(r, got.data());
+        double scale[3] = {0, 0, 0};
+        for (std::size_t i = 0; i < r.size(); ++i) {
+          want[i] = reference::qd_profile_reference(ref, r[i]);
+          scale[0] = std::max(scale[0], std::abs(want[i].a));
+          for (int k = 0; k < 2; ++k) scale[k + 1] = std::max(scale[k + 1], std::abs(want[i].v[k]));
+        }
+        for (std::size_t i = 0; i < r.size(); ++i) {
+          EXPECT_NEAR(got[i].a, want[i].a, 1e-6 * std::abs(want[i].a) + 1e-15 * scale[0])
+              << "alpha " << alpha << " sigma_t " << st << " d " << d << " r " << r[i];
+          for (int k = 0; k < 2; ++k)
+            EXPECT_NEAR(got[i].v[k], want[i].v[k], 1e-6 * std::abs(want[i].v[k]) + 1e-15 * scale[k + 1])
+                << "d/dp" << k << " alpha " << alpha << " sigma_t " << st << " d " << d << " r " << r[i];
+        }
+        // The double path gives the Jet path's values; totals agree like the weights.
+        const std::vector<double> plain = qd_profile(alpha, st, 1.41, d, r);
+        for (std::size_t i = 0; i < r.size(); ++i) EXPECT_NEAR(plain[i], got[i].a, 1e-14 * scale[0]);
+        EXPECT_NEAR(fast.total().a, ref.total().a, 1e-10 * std::abs(ref.total().a));
+        ++cases;
+      }
+    }
+  }
+  EXPECT_EQ(cases, 100);
+}
+
+TEST(QuantizedDiffusion, CodyErfcxMatchesTheContinuedFraction) {
+  // Both branch switches of the rational approximations (0.46875, 4) and the whole range the kernels
+  // use, against the 80-level continued fraction (x >= 2) and e^{x^2} erfc(x) (x < 2).
+  for (double x = 0; x < 60; x += x < 6 ? 0.001 : 0.1) {
+    const double want = reference::erfcx_cf(x);
+    EXPECT_NEAR(detail::erfcx(x), want, 2e-15 * want) << "x = " << x;
+  }
+  for (double x : {0.46875, 4.0, 1e3, 1e6, 1e9}) {
+    EXPECT_NEAR(detail::erfcx(x), reference::erfcx_cf(x), 2e-15 * reference::erfcx_cf(x)) << "x = " << x;
+    EXPECT_NEAR(detail::erfcx(std::nextafter(x, 0.0)), detail::erfcx(x), 2e-15 * detail::erfcx(x));
+  }
+}
+
 TEST(QuantizedDiffusion, RejectsBadParameters) {
   EXPECT_THROW(qd_profile(1.0, 1.0, 1.41, kInf, 1.0), Error);
   EXPECT_THROW(qd_profile(0.0, 1.0, 1.41, kInf, 1.0), Error);
@@ -135,6 +195,8 @@ TEST(QuantizedDiffusion, RejectsBadParameters) {
   EXPECT_THROW(qd_profile(0.9, 1.0, 0.0, kInf, 1.0), Error);
   const std::vector<double> bad_r = {1.0, -2.0};
   EXPECT_THROW(qd_profile(0.9, 1.0, 1.41, kInf, bad_r), Error);
+  const std::vector<double> nan_r = {1.0, 2.0, 3.0, std::nan("")};
+  EXPECT_THROW(qd_profile(0.9, 1.0, 1.41, 5.0, nan_r), Error);
 }
 
 }  // namespace
