@@ -44,8 +44,7 @@ struct ForwardModel {
   template <typename T>
   void profile(const T& albedo, const T& sigma_t_per_mm, double thickness_mm, const std::vector<double>& r_mm,
                T* out) const {
-    const auto g = optics::qd_gaussians(albedo, sigma_t_per_mm, eta, thickness_mm);
-    for (std::size_t i = 0; i < r_mm.size(); ++i) out[i] = g(r_mm[i]);
+    optics::qd_gaussians(albedo, sigma_t_per_mm, eta, thickness_mm).profile(r_mm, out);
   }
 };
 
