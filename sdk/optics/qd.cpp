@@ -30,29 +30,65 @@ void validate_qd_arguments(double albedo, double sigma_t_per_mm, double eta, dou
 
 namespace {
 
-// sum_i a[i] g[i] with four partial sums (the compiler may not reorder a plain double sum).
-double dot(const double* a, const double* g, std::size_t n) {
-  double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
-  std::size_t i = 0;
-  for (; i + 4 <= n; i += 4) {
-    s0 += a[i] * g[i];
-    s1 += a[i + 1] * g[i + 1];
-    s2 += a[i + 2] * g[i + 2];
-    s3 += a[i + 3] * g[i + 3];
+constexpr double kUnderflow = -708;  // e^{-708}: smallest normal double
+constexpr double kTiny = 1e-300;     // flushed to 0 (avoids denormal arithmetic)
+
+// One radius of a run: sums[0] = sum_i amp_i g_i, sums[1 + k] = sum_i dA[k][i] g_i,
+// sums[1 + N + k] = sum_i dB[k][i] g_i over i in [i0, n), then (if `step`) g_i <- g_i q_i,
+// q_i <- q_i rho_i, all in one pass. Two interleaved partial sums per quantity (a plain double sum
+// is not reordered by the compiler). N < 0: the run-time count nd, for Jets larger than 4.
+template <int N>
+void run_step(std::size_t i0, std::size_t n, int nd, const double* amp, const double* dA, const double* dB,
+              double* g, double* q, const double* rho, bool step, double* sums) {
+  const int nk = N >= 0 ? N : nd;
+  if constexpr (N >= 0) {
+    constexpr int kMax = 1 + 2 * N;
+    double acc0[kMax] = {}, acc1[kMax] = {};
+    std::size_t i = i0;
+    for (; i + 2 <= n; i += 2) {
+      const double g0 = g[i], g1 = g[i + 1];
+      acc0[0] += amp[i] * g0;
+      acc1[0] += amp[i + 1] * g1;
+      for (int k = 0; k < N; ++k) {
+        acc0[1 + k] += dA[std::size_t(k) * n + i] * g0;
+        acc1[1 + k] += dA[std::size_t(k) * n + i + 1] * g1;
+        acc0[1 + N + k] += dB[std::size_t(k) * n + i] * g0;
+        acc1[1 + N + k] += dB[std::size_t(k) * n + i + 1] * g1;
+      }
+    }
+    for (; i < n; ++i) {
+      acc0[0] += amp[i] * g[i];
+      for (int k = 0; k < N; ++k) {
+        acc0[1 + k] += dA[std::size_t(k) * n + i] * g[i];
+        acc0[1 + N + k] += dB[std::size_t(k) * n + i] * g[i];
+      }
+    }
+    for (int k = 0; k < kMax; ++k) sums[k] = acc0[k] + acc1[k];
+  } else {
+    for (int k = 0; k < 1 + 2 * nk; ++k) sums[k] = 0;
+    for (std::size_t i = i0; i < n; ++i) {
+      sums[0] += amp[i] * g[i];
+      for (int k = 0; k < nk; ++k) {
+        sums[1 + k] += dA[std::size_t(k) * n + i] * g[i];
+        sums[1 + nk + k] += dB[std::size_t(k) * n + i] * g[i];
+      }
+    }
   }
-  for (; i < n; ++i) s0 += a[i] * g[i];
-  return (s0 + s1) + (s2 + s3);
+  if (!step) return;
+  for (std::size_t i = i0; i < n; ++i) {
+    const double gn = g[i] * q[i];
+    const bool tiny = gn < kTiny;
+    g[i] = tiny ? 0.0 : gn;
+    q[i] = tiny ? 0.0 : q[i] * rho[i];
+  }
 }
 
-}  // namespace
-
-void sum_gaussians(std::span<const double> amp, std::span<const double> b, int n_deriv, const double* dA,
-                   const double* dB, std::span<const double> r_mm, double* out_value, double* out_deriv) {
+template <int N>
+void sum_runs(std::span<const double> amp, std::span<const double> b, int nd, const double* dA,
+              const double* dB, std::span<const double> r_mm, double* out_value, double* out_deriv) {
   const std::size_t n = amp.size(), m = r_mm.size();
-  for (double r : r_mm) require(std::isfinite(r) && r >= 0, "r_mm", r, "must be finite and >= 0");
-  std::vector<double> g(n), q(n), rho(n);
-  constexpr double kUnderflow = -708;  // e^{-708}: smallest normal double
-  constexpr double kTiny = 1e-300;     // flushed to 0 (avoids denormal arithmetic)
+  const int nk = N >= 0 ? N : nd;
+  std::vector<double> g(n), q(n), rho(n), sums(1 + 2 * std::size_t(nk));
   std::size_t j = 0;
   while (j < m) {
     // A run r_j, r_j + h, r_j + 2h, ... of at least 3 equally spaced ascending radii (to 1e-13
@@ -69,7 +105,11 @@ void sum_gaussians(std::span<const double> amp, std::span<const double> b, int n
     }
     if (e - j < 3) e = j + 1;
     const std::size_t len = e - j;
-    for (std::size_t i = 0; i < n; ++i) {
+    // The variances increase with i, so the Gaussians that underflow at r0 (and stay 0 on the
+    // ascending run) are a leading block [0, i0).
+    std::size_t i0 = 0;
+    while (i0 < n && b[i0] * r0 * r0 < kUnderflow) g[i0++] = 0;
+    for (std::size_t i = i0; i < n; ++i) {
       const double t = b[i] * r0 * r0;
       g[i] = t < kUnderflow ? 0.0 : std::exp(t);
     }
@@ -77,7 +117,7 @@ void sum_gaussians(std::span<const double> amp, std::span<const double> b, int n
       // g(r + h) = g(r) q(r), q(r) = e^{b (2 r h + h^2)}, q(r + h) = q(r) e^{2 b h^2}: exact in real
       // arithmetic; in double the relative rounding after s steps is <= (s^2/2 + 2s) ulp (< 1e-12 for
       // s < kQdRunLength).
-      for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t i = i0; i < n; ++i) {
         if (g[i] == 0) {
           q[i] = rho[i] = 0;
         } else {
@@ -89,20 +129,27 @@ void sum_gaussians(std::span<const double> amp, std::span<const double> b, int n
     }
     for (std::size_t s = 0; s < len; ++s) {
       const std::size_t at = j + s;
+      run_step<N>(i0, n, nd, amp.data(), dA, dB, g.data(), q.data(), rho.data(), s + 1 < len, sums.data());
       const double r2 = r_mm[at] * r_mm[at];
-      out_value[at] = dot(amp.data(), g.data(), n);
-      for (int k = 0; k < n_deriv; ++k)
-        out_deriv[std::size_t(k) * m + at] =
-            dot(dA + std::size_t(k) * n, g.data(), n) + r2 * dot(dB + std::size_t(k) * n, g.data(), n);
-      if (s + 1 == len) break;
-      for (std::size_t i = 0; i < n; ++i) {
-        const double gn = g[i] * q[i];
-        const bool tiny = gn < kTiny;
-        g[i] = tiny ? 0.0 : gn;
-        q[i] = tiny ? 0.0 : q[i] * rho[i];
-      }
+      out_value[at] = sums[0];
+      for (int k = 0; k < nk; ++k) out_deriv[std::size_t(k) * m + at] = sums[1 + k] + r2 * sums[1 + nk + k];
     }
     j = e;
+  }
+}
+
+}  // namespace
+
+void sum_gaussians(std::span<const double> amp, std::span<const double> b, int n_deriv, const double* dA,
+                   const double* dB, std::span<const double> r_mm, double* out_value, double* out_deriv) {
+  for (double r : r_mm) require(std::isfinite(r) && r >= 0, "r_mm", r, "must be finite and >= 0");
+  switch (n_deriv) {
+    case 0: return sum_runs<0>(amp, b, 0, dA, dB, r_mm, out_value, out_deriv);
+    case 1: return sum_runs<1>(amp, b, 1, dA, dB, r_mm, out_value, out_deriv);
+    case 2: return sum_runs<2>(amp, b, 2, dA, dB, r_mm, out_value, out_deriv);
+    case 3: return sum_runs<3>(amp, b, 3, dA, dB, r_mm, out_value, out_deriv);
+    case 4: return sum_runs<4>(amp, b, 4, dA, dB, r_mm, out_value, out_deriv);
+    default: return sum_runs<-1>(amp, b, n_deriv, dA, dB, r_mm, out_value, out_deriv);
   }
 }
 

@@ -3,6 +3,7 @@
 #include <ceres/jet.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -172,6 +173,34 @@ TEST(QuantizedDiffusion, FastPathMatchesReferenceOverTheParameterGrid) {
     }
   }
   EXPECT_EQ(cases, 100);
+}
+
+// Jets of other sizes take the other kernels of the radius sum (compile-time 3, run-time 6).
+template <int N>
+void expect_jet_size_matches_reference(double d) {
+  using J = ceres::Jet<double, N>;
+  std::vector<double> r;
+  for (int i = 0; i < 40; ++i) r.push_back(0.5 + 0.25 * i);
+  r.push_back(3.3);
+  const J alpha(0.995, 0), st(1.3, N - 1);
+  const QdGaussians<J> fast = qd_gaussians(alpha, st, 1.41, d);
+  const QdGaussians<J> ref = reference::qd_gaussians_reference(alpha, st, 1.41, d);
+  std::vector<J> got(r.size());
+  fast.profile(r, got.data());
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    const J want = reference::qd_profile_reference(ref, r[i]);
+    EXPECT_NEAR(got[i].a, want.a, 1e-9 * want.a) << "N " << N << " r " << r[i];
+    for (int k = 0; k < N; ++k)
+      EXPECT_NEAR(got[i].v[k], want.v[k], 1e-9 * std::abs(want.v[k]) + 1e-300) << "N " << N << " k " << k;
+    const J one = fast(r[i]);  // the one-radius path
+    EXPECT_NEAR(one.a, want.a, 1e-9 * want.a);
+    for (int k = 0; k < N; ++k) EXPECT_NEAR(one.v[k], want.v[k], 1e-9 * std::abs(want.v[k]) + 1e-300);
+  }
+}
+TEST(QuantizedDiffusion, OtherJetSizesMatchReference) {
+  expect_jet_size_matches_reference<3>(5.0);
+  expect_jet_size_matches_reference<6>(5.0);
+  expect_jet_size_matches_reference<6>(kInf);
 }
 
 TEST(QuantizedDiffusion, CodyErfcxMatchesTheContinuedFraction) {
