@@ -32,7 +32,8 @@ T erfcx_cf_t(const T& x) {
 }
 
 template <typename T>
-QdGaussians<T> qd_gaussians_reference(const T& albedo, const T& sigma_t_per_mm, double eta, double thickness_mm) {
+QdGaussians<T> qd_gaussians_reference(const T& albedo, const T& sigma_t_per_mm, double eta,
+                                      double thickness_mm) {
   using std::exp;
   using std::sqrt;
   const double alpha_d = detail::value_of(albedo), sigma_t_d = detail::value_of(sigma_t_per_mm);
@@ -102,7 +103,6 @@ QdGaussians<T> qd_gaussians_reference(const T& albedo, const T& sigma_t_per_mm, 
   }
   return out;
 }
-
 
 // Direct sum of the Gaussians at r_mm (the reference for QdGaussians::profile).
 template <typename T>

@@ -50,10 +50,19 @@ BENCHMARK(BM_McSemiInfinite)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
-void BM_QdProfile256(benchmark::State& state) {
+// 256 radii 0.9-13.65 mm; the thickness from the benchmark argument (0 = semi-infinite).
+std::vector<double> qd_radii() {
   std::vector<double> r(256);
   for (int i = 0; i < 256; ++i) r[i] = 0.9 + 0.05 * i;
-  const double d = state.range(0) == 0 ? kInf : double(state.range(0));
+  return r;
+}
+double qd_thickness_mm(const benchmark::State& state) {
+  return state.range(0) == 0 ? kInf : double(state.range(0));
+}
+
+void BM_QdProfile256(benchmark::State& state) {
+  const std::vector<double> r = qd_radii();
+  const double d = qd_thickness_mm(state);
   for (auto _ : state) benchmark::DoNotOptimize(qd_profile(0.995, 1.3, 1.41, d, r));
   state.SetItemsProcessed(std::int64_t(state.iterations()));
 }
@@ -62,9 +71,8 @@ BENCHMARK(BM_QdProfile256)->Arg(0)->Arg(5)->Arg(30)->Unit(benchmark::kMicrosecon
 // Jets (the fitter's parameters), one call per radius; /0 = semi-infinite, /5 and /30 = slabs (mm).
 void BM_QdProfile256Jet(benchmark::State& state) {
   using J = ceres::Jet<double, 2>;
-  std::vector<double> r(256);
-  for (int i = 0; i < 256; ++i) r[i] = 0.9 + 0.05 * i;
-  const double d = state.range(0) == 0 ? kInf : double(state.range(0));
+  const std::vector<double> r = qd_radii();
+  const double d = qd_thickness_mm(state);
   for (auto _ : state) {
     const QdGaussians<J> g = qd_gaussians(J(0.995, 0), J(1.3, 1), 1.41, d);
     J s(0.0);
@@ -78,9 +86,8 @@ BENCHMARK(BM_QdProfile256Jet)->Arg(0)->Arg(5)->Arg(30)->Unit(benchmark::kMicrose
 // Jets through QdGaussians::profile (all radii at once, as fit::ForwardModel::profile calls it).
 void BM_QdProfile256JetVector(benchmark::State& state) {
   using J = ceres::Jet<double, 2>;
-  std::vector<double> r(256);
-  for (int i = 0; i < 256; ++i) r[i] = 0.9 + 0.05 * i;
-  const double d = state.range(0) == 0 ? kInf : double(state.range(0));
+  const std::vector<double> r = qd_radii();
+  const double d = qd_thickness_mm(state);
   std::vector<J> out(r.size());
   for (auto _ : state) {
     const QdGaussians<J> g = qd_gaussians(J(0.995, 0), J(1.3, 1), 1.41, d);

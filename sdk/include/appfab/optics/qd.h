@@ -183,8 +183,9 @@ constexpr int kQdMaxGaussians = 400;
 // Slab images stop once the proven bound on the sum of all remaining ones is below this fraction of
 // the Gaussian's weight accumulated so far (see qd_gaussians).
 constexpr double kQdImageTolerance = 1e-12;
-// exp(-sigma_t d) below which the bottom-truncation terms of the finite source are dropped: they are
-// bounded by this factor times sigma_t^2 v (<= 1e7 over the supported parameters) of the kept terms.
+// exp(-sigma_t d) below which the bottom-truncation terms of the finite source (sigma_t d > 41.4) are
+// dropped: they are this factor times kernels of the kept terms' size, relative effect about
+// 1e-18 sigma_t^2 v_max ~ 3e-17 / (1 - alpha), below 3e-12 for alpha <= 0.99999.
 constexpr double kQdAttenuationFloor = 1e-18;
 constexpr int kQdRunLength = 64;  // radii per recurrence restart (rounding grows ~ run^2 ulp)
 
@@ -240,7 +241,8 @@ QdGaussians<T> qd_gaussians(const T& albedo, const T& sigma_t_per_mm, double eta
       const T x = (m + stv) * inv_s2v;
       const T E = exp(-m * m * inv_2v);
       // P = E erfcx(x), formed without overflow (note §6)
-      const T P = detail::value_of(x) >= 0 ? E * detail::erfcx_t(x) : exp(st * m + half_st2v) * detail::erfc_t(x);
+      const T P =
+          detail::value_of(x) >= 0 ? E * detail::erfcx_t(x) : exp(st * m + half_st2v) * detail::erfc_t(x);
       const T F = half_src * P;
       const T K = st * (albedo * E * inv_s2piv - F);
       return (s_f * bc.c_phi) * F + s_k * (D_c_e * K);
