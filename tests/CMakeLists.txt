@@ -23,4 +23,4 @@ appfab_add_test(lens_cli_tests SOURCES lens/lens_cli_test.cpp LIBS appfab_test_s
 add_dependencies(lens_cli_tests appfab)
 
 appfab_add_test(capture_cli_tests SOURCES capture_cli/capture_cli_test.cpp LIBS appfab_test_support nlohmann_json::nlohmann_json)
-add_dependencies(capture_cli_tests appfab)
+add_dependencies(capture_cli_tests appfab appfab_fw_sim)

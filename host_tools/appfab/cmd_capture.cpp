@@ -9,6 +9,7 @@
 #include "appfab/calibration/pipeline.h"
 #include "appfab/calibration/virtual_instrument.h"
 #include "appfab/camera/virtual_camera.h"
+#include "appfab/capture/firmware_capture.h"
 #include "appfab/capture/replay_camera.h"
 #include "appfab/capture/runner.h"
 #include "appfab/core/error.h"
@@ -29,154 +30,6 @@ struct CaptureArgs {
   bool resume = false, json = false;
 };
 
-// The capture plan a firmware program amounts to: one session step per program step
-// ("<set>_b<channel>", drive = level / max_level of the 12-bit LED driver), plus a "dark" step with
-// every exposure of the program, taken after the run with every LED off (the dark frames of the
-// HDR assembly, eq. 3.5's dark-subtracted rates).
-capture::CapturePlan plan_from_program(const fw::Program& p, const std::string& source) {
-  capture::CapturePlan plan;
-  plan.name = "firmware program " + std::to_string(p.id) + " (" + source + ")";
-  std::vector<double> all;
-  for (int s = 0; s < p.n_steps; ++s) {
-    const fw::Step& st = p.steps[s];
-    capture::CaptureStep cs;
-    cs.led.set = st.set == 0 ? camera::LedState::Set::kReflectance : camera::LedState::Set::kProfile;
-    cs.led.channel = st.channel;
-    cs.led.drive = static_cast<double>(st.level) / fw::Limits{}.max_level;
-    cs.name = std::string(camera::led_set_name(cs.led.set)) + "_b" + std::to_string(st.channel);
-    for (int k = 0; k < st.n_exposures; ++k) {
-      cs.exposures_us.push_back(st.exposure_us[k]);
-      if (std::find(all.begin(), all.end(), double(st.exposure_us[k])) == all.end())
-        all.push_back(st.exposure_us[k]);
-    }
-    plan.steps.push_back(cs);
-  }
-  std::sort(all.begin(), all.end());
-  plan.steps.push_back({"dark", camera::LedState{}, all});
-  plan.validate("program '" + source + "'");
-  return plan;
-}
-
-// The sim firmware as the session's light controller: what it reports is what the camera sees.
-class FirmwareLights : public capture::LightController {
- public:
-  FirmwareLights(device::Device& dev, std::string uri, std::string serial)
-      : dev_(dev), uri_(std::move(uri)), serial_(std::move(serial)) {}
-  void set_led(const camera::LedState&) override {
-    throw Error(ErrorCode::kUnsupported, "device '" + uri_ + "': LEDs follow the uploaded program");
-  }
-  nlohmann::json describe() const override {
-    const auto& i = dev_.info();
-    return {{"uri", uri_},
-            {"serial", serial()},
-            {"board", i.board},
-            {"firmware_version", i.firmware_version},
-            {"link", i.link}};
-  }
-  // The instrument's serial: the bench's (the sim's boot nonce changes every start).
-  std::string serial() const override { return serial_; }
-
- private:
-  device::Device& dev_;
-  std::string uri_, serial_;
-};
-
-// Uploads the program, runs it and renders, for every EXPOSURE event, the frame the virtual
-// camera sees with the LED state the firmware reports for that exposure's trigger window: the
-// event's set/channel at the step's level, weighted by the fraction of the window
-// [trigger_start, trigger_end) during which the LED was on (LedTimeline from the events). The
-// events go into the session verbatim ("type": "firmware_exposure"), each next to its frame.
-void run_firmware_capture(capture::Session& session, camera::VirtualBenchCamera& cam, camera::LedState& lit,
-                          device::Device& dev, const fw::Program& program) {
-  const capture::CapturePlan plan = session.plan();
-  const camera::DeviceGeometry g = session.geometry();
-  const auto up = dev.upload(program);
-  dev.arm();
-  const std::uint64_t start_tick = dev.start();
-  session.append_event({{"type", "firmware_start"},
-                        {"program_id", program.id},
-                        {"hash", up.hash},
-                        {"start_tick", start_tick},
-                        {"ticks_per_us", dev.info().ticks_per_us}});
-  std::vector<fw::EventRecord> events;
-  for (;;) {
-    const auto e = dev.next_event(std::chrono::milliseconds(10000));
-    if (!e)
-      throw Error(ErrorCode::kTimeout, "device '" + dev.info().link + "': no run-done notice within 10 s");
-    if (e->kind == device::DeviceEvent::Kind::kExposure) events.push_back(e->exposure);
-    if (e->kind == device::DeviceEvent::Kind::kRunDone) {
-      if (e->done.status != static_cast<std::uint16_t>(fw::Status::kOk))
-        throw Error(ErrorCode::kDevice, "device '" + dev.info().link + "': run ended with status " +
-                                            std::to_string(e->done.status));
-      break;
-    }
-  }
-  const device::LedTimeline timeline = device::LedTimeline::from_events(events);
-  Progress progress("capture", plan.frame_count());
-  cam.set_trigger_mode(camera::TriggerMode::kSoftware);
-  cam.set_gain(plan.gain);
-  cam.start();
-  for (const auto& ev : events) {
-    require(ev.step < program.n_steps, "firmware event step", int(ev.step), "is not a program step");
-    const fw::Step& st = program.steps[ev.step];
-    const auto& cs = plan.steps.at(ev.step);
-    nlohmann::json j = device::event_to_json(ev);
-    j["type"] = "firmware_exposure";
-    j["session_step"] = cs.name;
-    session.append_event(j);
-    if (session.has_frame(cs.name, ev.exposure)) {
-      progress.advance();
-      continue;
-    }
-    const std::uint64_t window = ev.trigger_end_tick - ev.trigger_start_tick;
-    require(window > 0, "firmware event trigger window (ticks)", double(window), "must be > 0");
-    const double on_fraction = static_cast<double>(timeline.on_ticks(
-                                   ev.set, ev.channel, ev.trigger_start_tick, ev.trigger_end_tick)) /
-                               static_cast<double>(window);
-    lit.set = ev.set == 0 ? camera::LedState::Set::kReflectance : camera::LedState::Set::kProfile;
-    lit.channel = ev.channel;
-    lit.drive = static_cast<double>(st.level) / fw::Limits{}.max_level * on_fraction;
-    camera::Frame f = camera::grab(cam, st.exposure_us[ev.exposure], 10000);
-    camera::validate_frame(f, g.width_px, g.height_px,
-                           "frame " + cs.name + "-" + std::to_string(ev.exposure));
-    // The session records the step's nominal LED state; the drive rendered is in the event.
-    session.write_frame(cs.name, ev.exposure, f, cs.led);
-    session.append_event({{"type", "frame"},
-                          {"step", cs.name},
-                          {"index", ev.exposure},
-                          {"exposure_us", f.exposure_us},
-                          {"rendered_drive", lit.drive},
-                          {"timestamp_ns", f.timestamp_ns},
-                          {"sequence", f.sequence}});
-    progress.advance();
-  }
-  // Dark frames after the run: the firmware reports every LED off.
-  const auto st = dev.status();
-  if (st.led_mask != 0)
-    throw Error(ErrorCode::kDevice, "device '" + dev.info().link + "': LEDs still on after the run (mask " +
-                                        std::to_string(st.led_mask) + ")");
-  lit = camera::LedState{};
-  const auto& dark = plan.steps.back();
-  session.append_event(
-      {{"type", "led"}, {"set", "off"}, {"channel", 0}, {"drive", 0.0}, {"led_mask", st.led_mask}});
-  for (std::size_t k = 0; k < dark.exposures_us.size(); ++k) {
-    if (!session.has_frame(dark.name, static_cast<int>(k))) {
-      camera::Frame f = camera::grab(cam, dark.exposures_us[k], 10000);
-      session.write_frame(dark.name, static_cast<int>(k), f, dark.led);
-      session.append_event({{"type", "frame"},
-                            {"step", dark.name},
-                            {"index", k},
-                            {"exposure_us", f.exposure_us},
-                            {"timestamp_ns", f.timestamp_ns},
-                            {"sequence", f.sequence}});
-    }
-    progress.advance();
-  }
-  cam.stop();
-  session.mark_complete();
-  progress.finish();
-}
-
 void run_capture_command(const CaptureArgs& a) {
   const bool firmware = a.device != "virtual";
   const camera::DeviceGeometry g =
@@ -195,7 +48,7 @@ void run_capture_command(const CaptureArgs& a) {
     dopt.transport.sim_speed = a.sim_speed;
     dev.emplace(device::Device::open(a.device, dopt));
   }
-  const capture::CapturePlan plan = firmware ? plan_from_program(program, a.program)
+  const capture::CapturePlan plan = firmware ? capture::plan_from_program(program, a.program)
                                     : a.program.empty()
                                         ? capture::standard_plan(g.band_count(), {500, 2000, 8000, 32000},
                                                                  {1000, 8000, 64000, 512000, 4096000})
@@ -258,14 +111,17 @@ void run_capture_command(const CaptureArgs& a) {
           "session '" + a.session + "' exists" +
               (existing.interrupted()
                    ? " and was interrupted (" + std::to_string(existing.frame_count()) + " of " +
-                         std::to_string(existing.plan().frame_count()) + " frames): rerun with --resume"
+                         std::to_string(existing.plan().frame_count()) + " frames" +
+                         (existing.last_interruption().empty() ? "" : "; " + existing.last_interruption()) +
+                         "): rerun with --resume"
                    : (existing.complete() ? " and is complete" : "")));
     }
     capture::SessionInfo info;
     info.kind = a.kind;
     info.plan = plan;
     info.geometry = g;
-    info.device = firmware ? FirmwareLights(*dev, a.device, cam->info().serial).describe() : leds->describe();
+    info.device = firmware ? capture::describe_firmware_device(*dev, a.device, cam->info().serial)
+                           : leds->describe();
     const auto ci = cam->info();
     info.camera = {
         {"name", ci.name}, {"driver", ci.driver}, {"serial", ci.serial}, {"bit_depth", ci.bit_depth}};
@@ -273,11 +129,8 @@ void run_capture_command(const CaptureArgs& a) {
   }
   capture::CaptureSummary sum;
   if (firmware) {
-    const std::size_t before = session->frame_count();
-    run_firmware_capture(*session, *vcam, fw_lit, *dev, program);
-    sum.frames_captured = session->frame_count() - before;
-    sum.frames_skipped = before;
-    sum.complete = true;
+    sum = capture::run_firmware_capture(*session, *vcam, *dev, program,
+                                        [&fw_lit](const camera::LedState& s) { fw_lit = s; });
   } else {
     sum = capture::run_capture(*session, *cam, *leds);
   }

@@ -1,5 +1,5 @@
 // appfab measure — a session + calibration -> the measurement file the fitter reads (spec §3.4),
-// or, with --virtual, the whole virtual instrument (sim LEDs, virtual camera, calibration run
+// or, with --virtual, the whole virtual instrument (sim firmware, virtual camera, calibration run
 // included) for a virtual sample with known optics.
 #include <cmath>
 #include <cstdio>
@@ -22,6 +22,7 @@ struct MeasureArgs {
   bool is_virtual = false, ignore_patches = false, json = false, no_noise = false;
   std::uint64_t seed = 1;
   double drift = 0.05;
+  double sim_speed = calibration::VirtualRunOptions{}.sim_speed;
 };
 
 std::optional<std::array<double, 2>> parse_fit_range(const std::string& text) {
@@ -91,6 +92,7 @@ void run_measure(const MeasureArgs& a) {
     vo.seed = a.seed;
     vo.drift_amplitude = a.drift;
     vo.noise = !a.no_noise;
+    vo.sim_speed = a.sim_speed;
     vo.measure = mo;
     std::filesystem::create_directories(vo.work_dir);
     const auto run = calibration::run_virtual_instrument(sample, vo);
@@ -154,13 +156,15 @@ void register_measure(CLI::App& app, Globals&) {
   sub->add_option("--eta", a.eta, "Relative refractive index of the sample")->capture_default_str();
   sub->add_option("--out", a.out, "Measurement file to write (M.json)")->required();
   sub->add_flag("--virtual", a.is_virtual,
-                "Run the virtual instrument (sim LEDs + virtual camera + calibration run)");
+                "Run the virtual instrument (sim firmware + virtual camera + calibration run)");
   sub->add_option("--sample", a.sample, "Virtual sample (appfab.virtual_sample JSON) for --virtual");
   sub->add_option("--work-dir", a.work_dir, "Where --virtual keeps its sessions (default: <out>.sessions)");
   sub->add_option("--geometry", a.geometry,
                   "Device geometry JSON for --virtual (default data/device/default.json)");
   sub->add_option("--seed", a.seed, "Seed of the virtual bench (noise, LED drift)");
   sub->add_option("--drift", a.drift, "LED drift amplitude between virtual runs (fraction)")
+      ->capture_default_str();
+  sub->add_option("--sim-speed", a.sim_speed, "--virtual: sim firmware device time per real time (> 0)")
       ->capture_default_str();
   sub->add_flag("--no-noise", a.no_noise, "Virtual camera without shot/read noise");
   sub->add_flag("--ignore-patches", a.ignore_patches, "Do not correct the LED drift with the four patches");

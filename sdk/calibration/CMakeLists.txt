@@ -5,3 +5,6 @@ appfab_add_library(calibration
 appfab_add_test(calibration_tests
   SOURCES tests/calibration_test.cpp tests/virtual_instrument_test.cpp
   LIBS appfab::calibration)
+if(TARGET calibration_tests)
+  add_dependencies(calibration_tests appfab_fw_sim)  # the virtual instrument runs the sim firmware
+endif()

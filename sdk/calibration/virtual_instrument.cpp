@@ -6,6 +6,7 @@
 
 #include "appfab/camera/records.h"
 #include "appfab/camera/virtual_camera.h"
+#include "appfab/capture/firmware_capture.h"
 #include "appfab/capture/runner.h"
 #include "appfab/core/error.h"
 #include "appfab/io/atomic_file.h"
@@ -47,7 +48,8 @@ void remove_virtual_session(const std::string& dir) {
   if (fs::exists(manifest)) {
     try {
       const auto j = nlohmann::json::parse(read_file(manifest));
-      ours = j.value("device", nlohmann::json::object()).value("uri", "") == "virtual";
+      ours = j.value("device", nlohmann::json::object()).value("uri", "") == "virtual" ||
+             j.value("extra", nlohmann::json::object()).value("virtual_instrument", false);
     } catch (const std::exception&) {
       ours = false;
     }
@@ -149,6 +151,8 @@ void VirtualRunOptions::validate() const {
   require(gray_reflectance > 0 && gray_reflectance <= 1, "gray_reflectance", gray_reflectance,
           "must be in (0, 1]");
   require(white_rate_dn_per_s > 0, "white_rate_dn_per_s", white_rate_dn_per_s, "must be > 0");
+  require(sim_speed > 0 && sim_speed <= 1e6, "sim_speed", sim_speed, "must be in (0, 1e6]");
+  require(!device_uri.empty(), "VirtualRunOptions.device_uri: empty");
 }
 
 camera::VirtualScene make_virtual_scene(const VirtualSample& sample, const camera::DeviceGeometry& g,
@@ -219,8 +223,8 @@ VirtualRunResult run_virtual_instrument(const VirtualSample& sample, const Virtu
   const camera::VirtualScene scene = make_virtual_scene(sample, g, o.thickness_mm, &out.rendered_rho);
 
   auto one_run = [&](const std::string& kind, const std::string& dir, const camera::VirtualScene& run_scene,
-                     const capture::CapturePlan& plan, std::uint64_t seed, std::vector<double>& drift,
-                     std::function<void(camera::VirtualBenchCamera&)> keep) {
+                     const capture::CapturePlan& plan, std::uint32_t program_id, std::uint64_t seed,
+                     std::vector<double>& drift, std::function<void(camera::VirtualBenchCamera&)> keep) {
     remove_virtual_session(dir);
     camera::VirtualCameraOptions co;
     co.white_rate_dn_per_s = std::vector<double>(static_cast<std::size_t>(nb), o.white_rate_dn_per_s);
@@ -228,20 +232,27 @@ VirtualRunResult run_virtual_instrument(const VirtualSample& sample, const Virtu
     co.led_drift = drift;
     co.noise = o.noise;
     co.seed = seed;
-    std::unique_ptr<capture::VirtualLeds> leds;
-    camera::VirtualBenchCamera cam(g, run_scene, co, [&leds](std::int64_t t) { return leds->state_at(t); });
-    leds = std::make_unique<capture::VirtualLeds>([&cam] { return cam.now_ns(); }, co.serial);
+    // The sim firmware runs the plan as an appfab.program; the camera renders each exposure with the
+    // LED state the firmware reports for it (capture/firmware_capture.h).
+    camera::LedState lit;
+    camera::VirtualBenchCamera cam(g, run_scene, co, [&lit](std::int64_t) { return lit; });
+    capture::ProgramTiming timing;
+    timing.id = program_id;
+    const fw::Program program = capture::program_from_plan(plan, timing);
+    device::DeviceOptions dopt;
+    dopt.transport.sim_speed = o.sim_speed;
+    device::Device dev = device::Device::open(o.device_uri, dopt);
     capture::SessionInfo info;
     info.kind = kind;
-    info.plan = plan;
+    info.plan = capture::plan_from_program(program, "virtual instrument, " + kind + " run");
     info.geometry = g;
-    info.device = leds->describe();
+    info.device = capture::describe_firmware_device(dev, o.device_uri, co.serial);
     const auto ci = cam.info();
     info.camera = {
         {"name", ci.name}, {"driver", ci.driver}, {"serial", ci.serial}, {"bit_depth", ci.bit_depth}};
-    info.extra = {{"virtual_scene", run_scene.name}, {"led_drift", drift}};
+    info.extra = {{"virtual_scene", run_scene.name}, {"led_drift", drift}, {"virtual_instrument", true}};
     capture::Session s = capture::Session::create(dir, info);
-    capture::run_capture(s, cam, *leds);
+    capture::run_firmware_capture(s, cam, dev, program, [&lit](const camera::LedState& l) { lit = l; });
     if (keep) keep(cam);
   };
 
@@ -257,8 +268,8 @@ VirtualRunResult run_virtual_instrument(const VirtualSample& sample, const Virtu
   cal_plan.steps.back().exposures_us = o.reflectance_exposures_us;
   cal_plan.name = "gray target";
   out.calibration_session = o.work_dir + "/calibration";
-  one_run("calibration", out.calibration_session, gray, cal_plan, o.seed * 2 + 1, out.drift_calibration_run,
-          nullptr);
+  one_run("calibration", out.calibration_session, gray, cal_plan, 1, o.seed * 2 + 1,
+          out.drift_calibration_run, nullptr);
   out.calibration = calibrate_session(capture::Session::open(out.calibration_session),
                                       std::vector<double>(static_cast<std::size_t>(nb), o.gray_reflectance));
 
@@ -269,7 +280,7 @@ VirtualRunResult run_virtual_instrument(const VirtualSample& sample, const Virtu
   std::vector<std::vector<double>> truth_table;
   std::function<double(int, double)> truth;
   std::shared_ptr<camera::VirtualBenchCamera> kept;
-  one_run("sample", out.sample_session, scene, plan, o.seed * 2 + 2, out.drift_sample_run,
+  one_run("sample", out.sample_session, scene, plan, 2, o.seed * 2 + 2, out.drift_sample_run,
           [&](camera::VirtualBenchCamera& cam) {
             // Keep what was rendered along every scan line.
             truth_table.assign(static_cast<std::size_t>(nb), {});

@@ -129,6 +129,21 @@ V4l2Uri parse_v4l2_uri(const std::string& uri) {
 void V4l2Options::validate() const {
   require(buffers >= 2 && buffers <= 32, "V4l2Options.buffers", buffers, "must be 2..32");
   require(y16_bits >= 8 && y16_bits <= 16, "V4l2Options.y16_bits", y16_bits, "must be 8..16");
+  require(settle_frames >= 1 && settle_frames <= 8, "V4l2Options.settle_frames", settle_frames,
+          "must be 1..8");
+}
+
+StaleFrameFilter::StaleFrameFilter(int settle_frames) : settle_frames_(settle_frames) {
+  require(settle_frames >= 1 && settle_frames <= 8, "StaleFrameFilter settle_frames", settle_frames,
+          "must be 1..8");
+}
+
+void StaleFrameFilter::trigger(bool streaming) { skip_ = streaming ? settle_frames_ : 0; }
+
+bool StaleFrameFilter::accept() {
+  if (skip_ == 0) return true;
+  --skip_;
+  return false;
 }
 
 namespace {
@@ -154,7 +169,8 @@ int open_capture_node(const std::string& path, v4l2_capability* cap) {
 
 }  // namespace
 
-V4l2Camera::V4l2Camera(const std::string& uri, const V4l2Options& options) : options_(options) {
+V4l2Camera::V4l2Camera(const std::string& uri, const V4l2Options& options)
+    : options_(options), filter_(options.settle_frames) {
   options_.validate();
   const V4l2Uri u = parse_v4l2_uri(uri);
   v4l2_capability cap{};
@@ -303,7 +319,24 @@ void V4l2Camera::set_exposure_us(double exposure_us) {
   } else {
     throw Error(ErrorCode::kUnsupported, "camera '" + path_ + "' (" + card_ + ") has no exposure control");
   }
-  trigger_ns_ = monotonic_now_ns();  // frames exposed before the change are stale
+  // Frames exposed before the change are stale.
+  drain();
+  filter_.trigger(streaming_);
+}
+
+void V4l2Camera::drain() {
+  if (!streaming_) return;
+  for (;;) {
+    v4l2_buffer b{};
+    b.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+    b.memory = V4L2_MEMORY_MMAP;
+    if (::ioctl(fd_, VIDIOC_DQBUF, &b) < 0) {
+      if (errno == EINTR) continue;
+      if (errno == EAGAIN) return;  // nothing completed is left
+      throw Error(ErrorCode::kDevice, "camera '" + path_ + "': VIDIOC_DQBUF: " + std::strerror(errno));
+    }
+    xioctl(VIDIOC_QBUF, &b, "VIDIOC_QBUF");
+  }
 }
 
 void V4l2Camera::set_gain(double gain) {
@@ -353,7 +386,8 @@ void V4l2Camera::software_trigger() {
     throw Error(ErrorCode::kInvalidArgument,
                 "camera '" + path_ + "': software_trigger() in external-trigger mode");
   }
-  trigger_ns_ = monotonic_now_ns();
+  drain();
+  filter_.trigger(streaming_);
 }
 
 Frame V4l2Camera::wait_frame(int timeout_ms) {
@@ -387,7 +421,7 @@ Frame V4l2Camera::wait_frame(int timeout_ms) {
                      : ts - static_cast<std::int64_t>(exposure_us_ * 1000);
     }
     Frame f;
-    const bool stale = mode_ == TriggerMode::kSoftware && start_ns < trigger_ns_;
+    const bool stale = mode_ == TriggerMode::kSoftware && !filter_.accept();
     const bool bad = (b.flags & V4L2_BUF_FLAG_ERROR) != 0;
     if (!stale && !bad) {
       f.pixels = unpack_v4l2_mono(static_cast<const std::uint8_t*>(buffers_.at(b.index).start), b.bytesused,

@@ -4,7 +4,6 @@
 #include "appfab/core/progress.h"
 
 namespace appfab::capture {
-
 VirtualLeds::VirtualLeds(std::function<std::int64_t()> now, std::string serial)
     : now_(std::move(now)), serial_(std::move(serial)) {
   require(static_cast<bool>(now_), "VirtualLeds: no clock");
@@ -27,8 +26,20 @@ nlohmann::json VirtualLeds::describe() const {
   return {{"uri", "virtual"}, {"serial", serial_}, {"board", "virtual bench"}, {"firmware_version", "none"}};
 }
 
-CaptureSummary run_capture(Session& session, camera::Camera& camera, LightController& lights,
-                           const CaptureOptions& options) {
+void rethrow_interrupted(Session& session, const Error& e, const std::string& where) {
+  const std::string msg = "capture into session '" + session.dir() + "' interrupted " + where + " with " +
+                          std::to_string(session.frame_count()) + " of " +
+                          std::to_string(session.plan().frame_count()) + " frames stored: " + e.what() +
+                          " (the frames stored are kept; continue with --resume)";
+  session.mark_interrupted({{"reason", e.what()}, {"where", where}, {"code", std::string(error_code_name(e.code()))}});
+  throw Error(e.code(), msg);
+}
+
+namespace {
+
+// run_capture, with `where` telling the step in progress.
+CaptureSummary run_capture_steps(Session& session, camera::Camera& camera, LightController& lights,
+                                 const CaptureOptions& options, std::string& where) {
   const CapturePlan plan = session.plan();
   const camera::DeviceGeometry g = session.geometry();
   CaptureSummary summary;
@@ -45,6 +56,7 @@ CaptureSummary run_capture(Session& session, camera::Camera& camera, LightContro
       progress.advance(step.exposures_us.size());
       continue;
     }
+    where = "in step " + std::to_string(&step - plan.steps.data()) + " (" + step.name + ")";
     lights.set_led(step.led);
     session.append_event({{"type", "led"},
                           {"step", step.name},
@@ -74,6 +86,7 @@ CaptureSummary run_capture(Session& session, camera::Camera& camera, LightContro
       progress.advance();
     }
   }
+  where = "after the last step";
   lights.set_led(camera::LedState{});
   session.append_event({{"type", "led"}, {"set", "off"}, {"channel", 0}, {"drive", 0.0}});
   camera.stop();
@@ -81,6 +94,18 @@ CaptureSummary run_capture(Session& session, camera::Camera& camera, LightContro
   progress.finish();
   summary.complete = true;
   return summary;
+}
+
+}  // namespace
+
+CaptureSummary run_capture(Session& session, camera::Camera& camera, LightController& lights,
+                           const CaptureOptions& options) {
+  std::string where = "before the first step";
+  try {
+    return run_capture_steps(session, camera, lights, options, where);
+  } catch (const Error& e) {
+    rethrow_interrupted(session, e, where);
+  }
 }
 
 }  // namespace appfab::capture

@@ -258,6 +258,18 @@ Session Session::resume(const std::string& dir) {
     }
   }
   if (s.complete()) throw Error(ErrorCode::kInvalidArgument, "session '" + dir + "' is already complete");
+  // A torn last event line would sit in the middle once new events follow: cut it off.
+  const std::string events = dir + "/events.jsonl";
+  if (fs::exists(events)) {
+    const std::string text = read_file(events);
+    const std::size_t keep = text.empty() || text.back() == '\n' ? text.size() : text.rfind('\n') + 1;
+    if (keep != text.size()) {
+      std::error_code ec;
+      fs::resize_file(events, keep, ec);  // rfind = npos (no newline): keep 0
+      if (ec) throw Error(ErrorCode::kIo, "cannot repair '" + events + "': " + ec.message());
+      s.notes_.push_back("removed a torn last event line (" + std::to_string(text.size() - keep) + " bytes)");
+    }
+  }
   return s;
 }
 
@@ -419,17 +431,36 @@ camera::Frame Session::read_frame(const std::string& step, int index) const {
 void Session::append_event(nlohmann::json event) {
   require(locked_, "session '" + dir_ + "' was opened read-only");
   if (!event.contains("host_time_ns")) event["host_time_ns"] = camera::monotonic_now_ns();
-  const std::string line = event.dump() + "\n";
-  const std::string path = dir_ + "/events.jsonl";
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  if (fd < 0) throw Error(ErrorCode::kIo, "cannot append to '" + path + "': " + std::strerror(errno));
-  const ssize_t n = ::write(fd, line.data(), line.size());
-  const int err = errno;
-  const bool synced = ::fsync(fd) == 0;
-  ::close(fd);
-  if (n != static_cast<ssize_t>(line.size()) || !synced) {
-    throw Error(ErrorCode::kIo, "cannot append to '" + path + "': " + std::strerror(err));
+  append_file_durable(dir_ + "/events.jsonl", event.dump() + "\n");  // cut back on failure
+}
+
+void Session::mark_interrupted(const nlohmann::json& why) noexcept {
+  if (!locked_) return;
+  try {
+    nlohmann::json record = why;
+    record["utc"] = now_utc();
+    if (!manifest_.contains("interruptions") || !manifest_["interruptions"].is_array())
+      manifest_["interruptions"] = nlohmann::json::array();
+    manifest_["interruptions"].push_back(record);
+    write_file_atomic(dir_ + "/session.json", manifest_.dump(2) + "\n");
+  } catch (const std::exception&) {
+    // A full disk may refuse even this; the session is still recognised as interrupted by its
+    // "capturing" state and the lock of a process that is gone.
   }
+  try {
+    nlohmann::json ev = why;
+    ev["type"] = "interrupted";
+    append_event(ev);
+  } catch (const std::exception&) {
+  }
+}
+
+std::string Session::last_interruption() const {
+  if (!manifest_.contains("interruptions") || !manifest_["interruptions"].is_array() ||
+      manifest_["interruptions"].empty())
+    return "";
+  const auto& r = manifest_["interruptions"].back();
+  return r.value("where", "") + ": " + r.value("reason", "");
 }
 
 std::vector<nlohmann::json> Session::events() const {

@@ -47,11 +47,14 @@ void write_rows(const std::string& path, int width, int height, int channels, in
     png_destroy_write_struct(&png, &info);
     throw Error(ErrorCode::kInternal, "libpng: out of memory");
   }
+  errno = 0;
   if (setjmp(png_jmpbuf(png))) {
+    const int sys = errno;  // libpng says "Write Error"; the failed fwrite's errno says why (ENOSPC)
     png_destroy_write_struct(&png, &info);
     f.reset();
     std::remove(tmp.c_str());
-    throw Error(ErrorCode::kIo, "cannot write '" + path + "': " + err);
+    throw Error(ErrorCode::kIo, "cannot write '" + path + "': " + err +
+                                    (sys != 0 ? std::string(" (") + std::strerror(sys) + ")" : std::string()));
   }
   png_init_io(png, f.get());
   png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height), bits,

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -39,6 +40,46 @@ std::size_t records(const std::string& session) {
   return n;
 }
 
+// Starts argv[0] with the arguments in a child process (no waiting).
+pid_t spawn(const std::vector<std::string>& args) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+// Runs the capture `args` into `session` and kill -9s it once 3 frames are stored; returns the
+// frames stored then (*killed: whether the kill landed before the capture ended).
+std::size_t kill_mid_run(const std::vector<std::string>& args, const std::string& session, bool* killed) {
+  const pid_t pid = spawn(args);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (records(session) < 3 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  *killed = WIFSIGNALED(status);
+  return records(session);
+}
+
+// `args` --resume --json completes the session: every one of `total` frames captured or kept, at
+// most the one being written when it was killed lost.
+void expect_resume_completes(std::vector<std::string> args, std::size_t total, std::size_t kept) {
+  args.push_back("--resume");
+  args.push_back("--json");
+  const auto r = run_command(args);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto doc = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(doc["complete"].get<bool>());
+  EXPECT_EQ(doc["frames_captured"].get<std::size_t>() + doc["frames_skipped"].get<std::size_t>(), total);
+  EXPECT_GE(doc["frames_skipped"].get<std::size_t>(), kept - 1);
+}
+
 TEST(CaptureCli, KilledCaptureIsDetectedAndResumedThenCalibrated) {
   TempDir tmp;
   // A gray-target plan with many short frames, so that the kill lands mid-run.
@@ -56,23 +97,9 @@ TEST(CaptureCli, KilledCaptureIsDetectedAndResumedThenCalibrated) {
   const std::string session = tmp / "cal";
   const std::vector<std::string> args = {appfab(),      "capture",   "--camera",        "sim",       "--kind",
                                          "calibration", "--program", tmp / "plan.json", "--session", session};
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    std::vector<char*> argv;
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(argv[0], argv.data());
-    ::_exit(127);
-  }
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (records(session) < 3 && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
-  ::kill(pid, SIGKILL);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFSIGNALED(status)) << "the capture finished before it could be killed";
-  const std::size_t kept = records(session);
+  bool killed = false;
+  const std::size_t kept = kill_mid_run(args, session, &killed);
+  ASSERT_TRUE(killed) << "the capture finished before it could be killed";
   ASSERT_GE(kept, 3u);
   ASSERT_LT(kept, 36u);
 
@@ -86,15 +113,7 @@ TEST(CaptureCli, KilledCaptureIsDetectedAndResumedThenCalibrated) {
   EXPECT_NE(r.err.find("is not complete (it was interrupted"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(tmp / "cal.json"));
 
-  auto resume = args;
-  resume.push_back("--resume");
-  resume.push_back("--json");
-  r = run_command(resume);
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const auto doc = nlohmann::json::parse(r.out);
-  EXPECT_TRUE(doc["complete"].get<bool>());
-  EXPECT_EQ(doc["frames_captured"].get<std::size_t>() + doc["frames_skipped"].get<std::size_t>(), 36u);
-  EXPECT_GE(doc["frames_skipped"].get<std::size_t>(), kept - 1);  // the frame being written may be lost
+  expect_resume_completes(args, 36, kept);
 
   r = run_command({appfab(), "calibrate", "--session", session, "--out", tmp / "cal.json", "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -219,6 +238,122 @@ TEST(CaptureCli, SimFirmwareCaptureMatchesVirtualLedPath) {
   EXPECT_TRUE(saw_start);
   EXPECT_EQ(n, 30u);
   EXPECT_EQ(read_json(tmp / "fw_s/session.json")["device"]["uri"], "sim");
+}
+
+// ---- interruptions of captures through the sim firmware (--device sim) --------------------------
+
+// A gray-target program with many short exposures (5 steps × 8), so that interruptions land mid-run.
+std::string write_long_program(const TempDir& tmp) {
+  nlohmann::json prog = {
+      {"format", "appfab.program"}, {"version", 1},         {"id", 9},
+      {"lead_in_us", 2000},         {"step_gap_us", 30000}, {"steps", nlohmann::json::array()}};
+  for (int b = 0; b < 5; ++b) {
+    prog["steps"].push_back({{"set", "reflectance"},
+                             {"channel", b},
+                             {"level", 4095},
+                             {"warmup_us", 2000},
+                             {"gap_us", 500},
+                             {"exposures_us", {500, 700, 1000, 1400, 2000, 2800, 4000, 5600}}});
+  }
+  const std::string path = tmp / "long_program.json";
+  std::ofstream(path) << prog.dump();
+  return path;
+}
+
+std::map<std::string, std::string> frame_hashes(const std::string& session) {
+  std::map<std::string, std::string> h;
+  for (const auto& e : fs::directory_iterator(session + "/frames")) {
+    if (e.path().extension() != ".json") continue;
+    const auto r = read_json(e.path().string());
+    h[r["step"].get<std::string>() + "-" + std::to_string(r["index"].get<int>())] = r["png_hash"];
+  }
+  return h;
+}
+
+std::vector<std::string> sim_capture_args(const std::string& device, const std::string& program,
+                                          const std::string& session) {
+  return {appfab(), "capture",   "--device", device,  "--program", program, "--kind",
+          "calibration", "--session", session, "--seed", "5"};
+}
+
+// The uninterrupted run every interrupted + resumed one must equal, and its calibration.
+std::map<std::string, std::string> reference_run(const TempDir& tmp, const std::string& program,
+                                                 nlohmann::json* calibration) {
+  const std::string ref = tmp / "ref";
+  auto r = run_command(sim_capture_args("sim", program, ref));
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  r = run_command({appfab(), "calibrate", "--session", ref, "--out", tmp / "ref_cal.json", "--json"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  *calibration = nlohmann::json::parse(r.out)["bands"];
+  return frame_hashes(ref);
+}
+
+void expect_same_as_reference(const TempDir& tmp, const std::string& session,
+                              const std::map<std::string, std::string>& ref_hashes,
+                              const nlohmann::json& ref_bands) {
+  EXPECT_EQ(read_json(session + "/session.json")["state"], "complete");
+  EXPECT_EQ(frame_hashes(session), ref_hashes) << "frames of " << session;
+  auto r = run_command({appfab(), "calibrate", "--session", session, "--out", tmp / "x_cal.json", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["bands"], ref_bands);  // the same frames: the same L_c
+}
+
+TEST(CaptureCli, KilledSimFirmwareCaptureResumesToTheUninterruptedResult) {
+  TempDir tmp;
+  const std::string program = write_long_program(tmp);
+  nlohmann::json ref_bands;
+  const auto ref = reference_run(tmp, program, &ref_bands);
+  ASSERT_EQ(ref.size(), 48u);  // 40 lit frames + 8 darks
+  const std::string session = tmp / "killed";
+  const auto args = sim_capture_args("sim", program, session);
+  bool killed = false;
+  const std::size_t kept = kill_mid_run(args, session, &killed);
+  ASSERT_TRUE(killed) << "the capture finished before it could be killed";
+  ASSERT_LT(kept, 48u);
+  auto r = run_command(args);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("was interrupted"), std::string::npos) << r.err;
+  expect_resume_completes(args, 48, kept);
+  expect_same_as_reference(tmp, session, ref, ref_bands);
+}
+
+// The instrument loses power when step 2's LED lights (appfab_fw_sim --unplug-at-step 2): the
+// capture fails naming that step, keeps what it stored, and resumes on the re-plugged instrument.
+TEST(CaptureCli, UnpluggedSimFirmwareIsNamedAndTheSessionResumes) {
+  TempDir tmp;
+  const std::string program = write_long_program(tmp);
+  nlohmann::json ref_bands;
+  const auto ref = reference_run(tmp, program, &ref_bands);
+  auto start_sim = [&](const std::string& sock, const std::vector<std::string>& extra) {
+    std::vector<std::string> a = {bin_path("appfab_fw_sim"), "--socket", sock, "--once", "--speed", "4"};
+    a.insert(a.end(), extra.begin(), extra.end());
+    return spawn(a);
+  };
+  const std::string session = tmp / "unplugged";
+  const pid_t sim = start_sim(tmp / "a.sock", {"--unplug-at-step", "2"});
+  auto r = run_command(sim_capture_args("sim:" + tmp / "a.sock", program, session));
+  int status = 0;
+  ::waitpid(sim, &status, 0);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 3) << "the sim did not lose power";
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.err.find("interrupted in step 2 (reflectance_b2) with 16 of 48 frames stored"), std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("device gone"), std::string::npos) << r.err;
+  EXPECT_EQ(records(session), 16u);
+  EXPECT_EQ(read_json(session + "/session.json")["interruptions"].size(), 1u);
+  // Starting over is refused with the reason; --resume on the re-plugged instrument completes.
+  r = run_command(sim_capture_args("sim", program, session));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("was interrupted (16 of 48 frames; in step 2 (reflectance_b2): device gone"),
+            std::string::npos)
+      << r.err;
+  const pid_t sim2 = start_sim(tmp / "b.sock", {});
+  auto resume = sim_capture_args("sim:" + tmp / "b.sock", program, session);
+  resume.push_back("--resume");
+  r = run_command(resume);
+  ::waitpid(sim2, &status, 0);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  expect_same_as_reference(tmp, session, ref, ref_bands);
 }
 
 }  // namespace

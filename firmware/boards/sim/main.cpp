@@ -1,6 +1,7 @@
 // appfab_fw_sim — the virtual instrument: firmware/core compiled for Linux as a process.
 //
 //   appfab_fw_sim --socket PATH [--speed F] [--ticks-per-us N] [--trace PATH] [--once]
+//                 [--unplug-at-step K]
 //
 // It listens on a unix stream socket and speaks the instrument protocol (docs/protocol.md) with one
 // client at a time. Its clock is simulated: device ticks advance at `speed` × ticks_per_us per real
@@ -11,6 +12,9 @@
 // every LED and trigger change as one JSON line {"tick":T,"set":S,"channel":C,"level":L} or
 // {"tick":T,"trigger":0|1}: the LED state over time, for a simulated camera. --once exits after the first
 // client leaves. A watchdog (alarm(2), 5 s) kills the process if its loop ever stops turning.
+// --unplug-at-step K (for tests of a lost device): when the LED of program step K (0-based: the
+// K+1-th LED switched on) lights, the instrument loses power — the link closes mid-run and the
+// process exits with status 3, as an unplugged USB instrument vanishes.
 #include <poll.h>
 #include <signal.h>
 #include <sys/random.h>
@@ -67,8 +71,12 @@ class SimHal : public Hal {
     latch = tick;
   }
   void end() { latched = false; }
+  long unplug_at_led_on = -1;  // --unplug-at-step: the LED-on count at which power goes
+  bool unplugged = false;
   void set_led(uint8_t set, uint8_t channel, uint16_t level) override {
     const unsigned i = set * kChannelsPerSet + channel;
+    if (i < kLedSets * kChannelsPerSet && levels_[i] == 0 && level > 0 && leds_on_++ == unplug_at_led_on)
+      unplugged = true;
     if (i < kLedSets * kChannelsPerSet && levels_[i] != level) {
       levels_[i] = level;
       if (trace)
@@ -99,11 +107,13 @@ class SimHal : public Hal {
   uint64_t stamp() { return now_ticks(); }
   uint16_t levels_[kLedSets * kChannelsPerSet] = {};
   bool trigger_ = false;
+  long leds_on_ = 0;
 };
 
 void usage() {
   std::fprintf(stderr,
-               "usage: appfab_fw_sim --socket PATH [--speed F] [--ticks-per-us N] [--trace PATH] [--once]\n");
+               "usage: appfab_fw_sim --socket PATH [--speed F] [--ticks-per-us N] [--trace PATH] [--once]"
+               " [--unplug-at-step K]\n");
 }
 
 }  // namespace
@@ -113,6 +123,7 @@ int main(int argc, char** argv) {
   double speed = 1.0;
   unsigned long tpu = 1;
   bool once = false;
+  long unplug_at_step = -1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> const char* {
@@ -130,6 +141,12 @@ int main(int argc, char** argv) {
       tpu = std::strtoul(value(), nullptr, 10);
     } else if (a == "--trace") {
       trace_path = value();
+    } else if (a == "--unplug-at-step") {
+      unplug_at_step = std::strtol(value(), nullptr, 10);
+      if (unplug_at_step < 0) {
+        usage();
+        return 2;
+      }
     } else if (a == "--once") {
       once = true;
     } else {
@@ -145,6 +162,7 @@ int main(int argc, char** argv) {
   signal(SIGPIPE, SIG_IGN);
 
   SimHal hal;
+  hal.unplug_at_led_on = unplug_at_step;
   hal.clock.ticks_per_ns = speed * static_cast<double>(tpu) / 1000.0;
   if (!trace_path.empty()) {
     hal.trace = std::fopen(trace_path.c_str(), "w");
@@ -207,6 +225,15 @@ int main(int argc, char** argv) {
         hal.begin(d);
         inst.on_timer(d);
         hal.end();
+        if (hal.unplugged) {
+          // Power gone at this tick: what was queued before it goes out, then the link drops.
+          inst.poll();
+          close(cfd);
+          close(lfd);
+          unlink(socket_path.c_str());
+          if (hal.trace) std::fclose(hal.trace);
+          std::_Exit(3);
+        }
       }
       if (pr > 0 && (p.revents & (POLLIN | POLLHUP | POLLERR))) {
         uint8_t buf[4096];

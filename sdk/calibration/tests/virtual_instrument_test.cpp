@@ -9,7 +9,9 @@
 #include <filesystem>
 #include <functional>
 
+#include "../../camera/tests/half_geometry.h"
 #include "appfab/core/error.h"
+#include "appfab/device/program_json.h"
 #include "appfab/io/atomic_file.h"
 #include "appfab/io/exr.h"
 #include "appfab/io/png.h"
@@ -28,23 +30,7 @@ std::string error_of(const std::function<void()>& f) {
 }
 
 // The reference bench at half resolution (0.1 mm pixels), to keep the suite fast under ASan.
-camera::DeviceGeometry small_geometry() {
-  camera::DeviceGeometry g = camera::default_device_geometry();
-  g.name = "test bench (half resolution)";
-  g.width_px = 400;
-  g.height_px = 300;
-  g.pixel_pitch_mm = 0.1;
-  g.reflectance_roi = {225, 100, 100, 100};
-  g.patches[0].roi = {10, 10, 20, 20};
-  g.patches[1].roi = {370, 10, 20, 20};
-  g.patches[2].roi = {10, 270, 20, 20};
-  g.patches[3].roi = {370, 270, 20, 20};
-  g.profile_x_start_px = 10;
-  g.profile_x_end_px = 200;
-  for (int b = 0; b < 5; ++b) g.fibres[b].row_px = 75 + 37 * b;
-  g.validate();
-  return g;
-}
+camera::DeviceGeometry small_geometry() { return camera::testing::half_resolution_geometry(); }
 
 VirtualSample sample(double albedo, double sigma_t, const std::string& model = "qd") {
   VirtualSample s;
@@ -104,6 +90,78 @@ TEST(VirtualInstrument, CalibratedRhoAndProfileMatchWhatWasRenderedAcrossTheRang
     EXPECT_NO_THROW(r.result.measurement.validate());
     EXPECT_EQ(r.result.measurement.provenance["calibration_id"], r.calibration.id);
   }
+}
+
+// The sim firmware is in the loop of both runs: each session holds the program it ran (an
+// appfab.program equal to program_from_plan of the run's plan), the firmware's START and one
+// EXPOSURE event per program exposure, in program order, with the step's LED set/channel, a
+// trigger window as long as the exposure inside the LED's on-interval, and each frame rendered at
+// the drive the firmware reported.
+void expect_firmware_ran_the_program(const std::string& dir, std::uint32_t program_id) {
+  const auto s = capture::Session::open(dir);
+  EXPECT_TRUE(s.complete()) << dir;
+  EXPECT_EQ(s.manifest()["device"]["board"], "sim") << dir;
+  EXPECT_EQ(s.manifest()["device"]["uri"], "sim") << dir;
+  const fw::Program p = device::load_program(dir + "/program.json");
+  EXPECT_EQ(p.id, program_id);
+  const capture::CapturePlan plan = s.plan();
+  ASSERT_EQ(static_cast<std::size_t>(p.n_steps) + 1, plan.steps.size()) << dir;
+  std::vector<std::pair<int, int>> seen;  // (step, exposure) of the firmware events, in order
+  std::uint64_t ticks_per_us = 0, last_end = 0;
+  std::size_t frames = 0;
+  for (const auto& e : s.events()) {
+    const std::string type = e.value("type", "");
+    if (type == "firmware_start") {
+      EXPECT_EQ(e["program_id"], program_id);
+      EXPECT_EQ(e["hash"], fw::program_hash(p));
+      ticks_per_us = e["ticks_per_us"];
+    }
+    if (type == "frame" && e["step"] != "dark") {
+      EXPECT_DOUBLE_EQ(e["rendered_drive"].get<double>(), 1.0) << e.dump();
+      ++frames;
+    }
+    if (type != "firmware_exposure") continue;
+    const int step = e["step"], k = e["exposure"];
+    ASSERT_LT(step, p.n_steps);
+    const fw::Step& st = p.steps[step];
+    EXPECT_EQ(e["program_id"], program_id);
+    EXPECT_EQ(e["set"], st.set == 0 ? "reflectance" : "profile");
+    EXPECT_EQ(e["channel"], st.channel);
+    EXPECT_EQ(e["session_step"], plan.steps[step].name);
+    const std::uint64_t t0 = e["trigger_start_tick"], t1 = e["trigger_end_tick"];
+    EXPECT_EQ(t1 - t0, std::uint64_t{st.exposure_us[k]} * ticks_per_us);
+    EXPECT_LE(e["led_on_tick"].get<std::uint64_t>(), t0);
+    EXPECT_GE(e["led_off_tick"].get<std::uint64_t>(), t1);
+    EXPECT_GE(t0, last_end);
+    last_end = t1;
+    seen.emplace_back(step, k);
+  }
+  EXPECT_GT(ticks_per_us, 0u) << dir << ": no firmware_start event";
+  std::vector<std::pair<int, int>> expected;
+  for (int i = 0; i < p.n_steps; ++i)
+    for (int k = 0; k < p.steps[i].n_exposures; ++k) expected.emplace_back(i, k);
+  EXPECT_EQ(seen, expected) << dir;
+  EXPECT_EQ(frames, expected.size()) << dir;
+  EXPECT_EQ(s.frame_count(), plan.frame_count()) << dir;
+}
+
+TEST(VirtualInstrument, EveryRunIsASimFirmwareCaptureOfItsProgram) {
+  TempDir dir("fw");
+  auto o = options(dir, 10.0);
+  o.profile_exposures_us = {2000, 64000};
+  const auto r = run_virtual_instrument(sample(0.99, 10.0), o);
+  expect_firmware_ran_the_program(r.calibration_session, 1);
+  expect_firmware_ran_the_program(r.sample_session, 2);
+  // The calibration program lights the reflectance LEDs only; the sample program both sets.
+  const fw::Program cal = device::load_program(r.calibration_session + "/program.json");
+  const fw::Program smp = device::load_program(r.sample_session + "/program.json");
+  EXPECT_EQ(cal.n_steps, 5);
+  EXPECT_EQ(smp.n_steps, 10);
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(cal.steps[i].set, 0);
+  EXPECT_EQ(smp.steps[7].set, 1);
+  EXPECT_EQ(smp.steps[7].channel, 2);
+  EXPECT_EQ(smp.steps[7].exposure_us[1], 64000u);
+  expect_matches_truth(r, "sim firmware");
 }
 
 TEST(VirtualInstrument, MonteCarloRenderedSampleGoesThroughTheSameChain) {

@@ -92,5 +92,54 @@ TEST(V4l2, UrisAndNodesThatAreNotCameras) {
   EXPECT_THROW(o.validate(), Error);
 }
 
+// A free-running camera on the host clock: frame n is exposed over [n·P, n·P + E), completes at
+// n·P + E and waits in the driver's queue; the driver stamps it on its own clock, `offset_s` from
+// the host's (vivid's trail the host by 0.1–1.3 s under emulation). A software trigger at host time
+// T drains the frames completed by T; the filter then judges the frames dequeued next, in order.
+// Whatever the offset, the frame it accepts started at or after T, and it is at most the second
+// frame to start after T.
+TEST(V4l2, StaleFrameFilterPicksTheFirstFrameAfterTheTriggerWhateverTheClockOffset) {
+  for (const double offset_s : {-1.3, -0.1, 0.0, 0.25}) {
+    for (const double exposure_s : {0.004, 0.030, 0.033}) {
+      const double period_s = 1.0 / 30;
+      for (int i = 0; i < 200; ++i) {
+        const double t = 0.5 + 0.00731 * i;  // trigger times all over the frame cycle
+        // Frames completed by t (drained): n·P + E <= t.
+        const int first_not_done = static_cast<int>(std::floor((t - exposure_s) / period_s)) + 1;
+        StaleFrameFilter filter;
+        filter.trigger(true);
+        int accepted = -1;
+        for (int n = first_not_done; n < first_not_done + 5 && accepted < 0; ++n) {
+          const double driver_timestamp_s = n * period_s + offset_s;  // what the buffer carries
+          (void)driver_timestamp_s;  // the filter needs none of it
+          if (filter.accept()) accepted = n;
+        }
+        ASSERT_GE(accepted, 0);
+        const double start_s = accepted * period_s;
+        EXPECT_GE(start_s, t) << "offset " << offset_s << " exposure " << exposure_s << " trigger " << t;
+        EXPECT_LE(start_s - t, 2 * period_s) << "offset " << offset_s << " trigger " << t;
+      }
+    }
+  }
+  // Before streaming no frame is in flight: the first frame is taken. settle_frames = 2 discards
+  // two (a sensor that applies a new exposure one frame late); the filter re-arms per trigger.
+  StaleFrameFilter f;
+  f.trigger(false);
+  EXPECT_TRUE(f.accept());
+  StaleFrameFilter late(2);
+  late.trigger(true);
+  EXPECT_EQ(late.pending(), 2);
+  EXPECT_FALSE(late.accept());
+  EXPECT_FALSE(late.accept());
+  EXPECT_TRUE(late.accept());
+  EXPECT_TRUE(late.accept());
+  late.trigger(true);
+  EXPECT_FALSE(late.accept());
+  EXPECT_THROW(StaleFrameFilter(0), Error);
+  V4l2Options o;
+  o.settle_frames = 9;
+  EXPECT_THROW(o.validate(), Error);
+}
+
 }  // namespace
 }  // namespace appfab::camera

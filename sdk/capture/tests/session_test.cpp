@@ -154,6 +154,9 @@ TEST(Session, InterruptedSessionIsDetectedCleanedAndResumed) {
   EXPECT_EQ(sum.frames_skipped, 4u);
   EXPECT_EQ(sum.frames_captured, 7u);
   EXPECT_TRUE(Session::open(tmp / "s").complete());
+  // resume() cut the torn line off, so the events appended after it do not leave it mid-file.
+  EXPECT_NO_THROW(Session::open(tmp / "s").events());
+  EXPECT_EQ(Session::open(tmp / "s").events().back()["type"], "led");
   EXPECT_THROW(Session::resume(tmp / "s"), Error);  // nothing left to resume
 }
 

@@ -1,5 +1,5 @@
-// The virtual instrument: virtual LEDs + the virtual bench camera + capture sessions + calibration,
-// with ground truth (issue 5). `appfab measure --virtual` runs it.
+// The virtual instrument: the sim firmware + the virtual bench camera + capture sessions +
+// calibration, with ground truth (issue 5). `appfab measure --virtual` runs it.
 //
 // Contract
 //   A VirtualSample ("format": "appfab.virtual_sample", docs/formats.md) gives, per band, the
@@ -12,9 +12,14 @@
 //           a kInside run normalised as the ρ table is (R_esc / (1 − 2C1(1/η)), optics/rho_table.h)
 //           unless "rho" is given.
 //   run_virtual_instrument performs, in options.work_dir, a gray-target calibration run (target
-//   reflectance options.gray_reflectance) and a sample run, each with its own LED drift
-//   (random_led_drift, amplitude options.drift_amplitude, seeds derived from options.seed),
-//   calibrates, and measures. The result carries the truth: the rendered ρ and the rendered
+//   reflectance options.gray_reflectance; program id 1: one reflectance step per band) and a sample
+//   run (program id 2: the standard plan's reflectance and profile steps), each with its own LED
+//   drift (random_led_drift, amplitude options.drift_amplitude, seeds derived from options.seed),
+//   calibrates, and measures. Each run is a firmware capture (capture/firmware_capture.h): the plan
+//   becomes an appfab.program (program_from_plan, stored as <session>/program.json) that runs on
+//   the instrument at options.device_uri ("sim": a fresh appfab_fw_sim at options.sim_speed) and
+//   the camera renders every EXPOSURE event with the LED state the firmware reports; the sessions
+//   are ordinary capture sessions (events.jsonl holds the firmware's events). The result carries the truth: the rendered ρ and the rendered
 //   profile at the measured radii.
 //   Errors: Error(kFormat) naming the file and field for malformed sample files (NaN included);
 //   Error(kInvalidArgument) for out-of-range options or a band count that differs from the geometry.
@@ -64,6 +69,8 @@ struct VirtualRunOptions {
   double gray_reflectance = 0.5;     // ρ_c(0°, 45°) of the gray target, every band
   double white_rate_dn_per_s = 2e5;  // K of every band at full drive
   bool noise = true;
+  std::string device_uri = "sim";  // the firmware that runs the programs (device/transport.h)
+  double sim_speed = 100;          // sim: device time per real time (the sample run: ~24 s -> 0.24 s)
   std::vector<double> reflectance_exposures_us = {500, 2000, 8000, 32000};
   std::vector<double> profile_exposures_us = {1000, 8000, 64000, 512000, 4096000};
   MeasureOptions measure;  // thickness/eta/sample are filled in from the sample and options

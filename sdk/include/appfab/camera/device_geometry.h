@@ -19,6 +19,13 @@
 //     pixel x_start_px), so r_mm(x) = (x + 0.5 - x_start_px)·pitch + first_visible_offset_mm.
 //     power_ratio_mm2 per band: profile-fibre power / 45° irradiance of the reflectance LED of the
 //     same band (mm²), measured once per device; it puts the profile on the calibrated scale.
+//     It is a per-band constant factor of R̄_d(r), and nothing downstream depends on that scale:
+//     the fitting range uses the slope of log(r R̄_d) (eq. 3.8; the factor only shifts the
+//     intercept, and the SNR test compares R̄_d with its sigma, scaled alike), and the profile
+//     distance E (eq. 3.9) compares R_d/μ with R̄_d/μ', each divided by its own mean over the
+//     fitting range, so the factor cancels exactly. The shipped value 1 is therefore assumed, not
+//     calibrated (no gray-target quantity determines it: the gray target is measured at 45° only);
+//     only a user reading R̄_d in absolute 1/mm² needs the measured value.
 //   hash() is a stable 64-bit FNV-1a hash (16 hex digits) of the canonical JSON, stored in
 //   calibration and measurement files so a calibration from another device is refused.
 //   Errors: Error(kFormat) naming the file and field for missing/ill-typed fields, ROIs outside

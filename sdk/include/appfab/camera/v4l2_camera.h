@@ -19,10 +19,13 @@
 //   Timestamps: the buffer's timestamp when the driver marks it CLOCK_MONOTONIC (start of
 //   exposure when flagged SOE, else end of frame minus the exposure); otherwise the dequeue time
 //   minus the exposure.
-//   Trigger: kSoftware — software_trigger() notes the time; wait_frame returns the first frame
-//   whose exposure started after it (stale frames from before a trigger or an exposure change are
-//   dropped). kExternal — the camera is set up by its driver to expose on the trigger line (the
-//   firmware's TRIGGER output); wait_frame returns frames in delivery order.
+//   Trigger: kSoftware — the stream runs free; software_trigger() (and an exposure change) drains
+//   every frame already completed and wait_frame then returns the first frame that started after
+//   the trigger, chosen by dequeue order (StaleFrameFilter), never by comparing the driver's
+//   timestamps with the host clock: vivid's trail the host by 0.1–1.3 s under emulation, and a
+//   timestamp rule then took every frame for stale. kExternal — the camera is set up by its driver
+//   to expose on the trigger line (the firmware's TRIGGER output); wait_frame returns frames in
+//   delivery order.
 //   Errors: Error(kNotFound) when no device matches; Error(kIo) naming the node when it cannot be
 //   opened; Error(kUnsupported) when the node is not a V4L2 streaming capture device, no mono
 //   format is accepted, or a control is missing; Error(kDevice) for a failing ioctl or a
@@ -66,7 +69,27 @@ V4l2Uri parse_v4l2_uri(const std::string& uri);  // Error(kInvalidArgument) nami
 struct V4l2Options {
   int buffers = 4;    // mmap buffers, 2..32
   int y16_bits = 16;  // significant bits of Y16 data, 8..16
+  int settle_frames = 1;  // frames discarded after a trigger's drain, 1..8 (StaleFrameFilter)
   void validate() const;
+};
+
+// Which frames of a free-running stream answer a software trigger (or an exposure change).
+// Frames are exposed one after another, so once every completed frame has been dequeued (the
+// drain) at most one frame is in flight, and it may have started before the trigger; every later
+// frame started after it. trigger(streaming) is called after the drain; accept() is asked for each
+// frame dequeued next, in order, and discards the first settle_frames of them (1: the one in
+// flight; 2 for sensors that apply a new exposure a frame late). Before streaming starts no frame
+// is in flight and none is discarded. No timestamps are involved, so no clock offset matters.
+class StaleFrameFilter {
+ public:
+  explicit StaleFrameFilter(int settle_frames = 1);
+  void trigger(bool streaming);
+  bool accept();
+  int pending() const { return skip_; }
+
+ private:
+  int settle_frames_;
+  int skip_ = 0;
 };
 
 class V4l2Camera : public Camera {
@@ -93,6 +116,7 @@ class V4l2Camera : public Camera {
     std::size_t length = 0;
   };
   void xioctl(unsigned long request, void* arg, const char* what);
+  void drain();  // dequeues and requeues every completed buffer (non-blocking)
   bool query_control(std::uint32_t id, ControlRange* range);
   void set_control(std::uint32_t id, std::int64_t value, const char* what);
   std::int64_t get_control(std::uint32_t id, const char* what);
@@ -106,7 +130,7 @@ class V4l2Camera : public Camera {
   bool streaming_ = false;
   TriggerMode mode_ = TriggerMode::kSoftware;
   double exposure_us_ = 0, gain_ = 1;
-  std::int64_t trigger_ns_ = 0;
+  StaleFrameFilter filter_;
   std::uint64_t sequence_ = 0;
 };
 

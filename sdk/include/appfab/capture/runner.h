@@ -8,13 +8,17 @@
 //   call resumes an interrupted session. At the end the LEDs are switched off and the session is
 //   marked complete. A Progress line shows "capture <step>" per frame.
 //   The frame size must match the session's device geometry (Error(kFormat) naming the frame).
-//   Errors propagate (camera unplugged → Error(kDevice) or kTimeout; disk full → Error(kIo)); what
-//   was written stays valid and the session stays "capturing", i.e. resumable.
+//   Errors (camera unplugged → Error(kDevice) or kTimeout; disk full → Error(kIo)) are rethrown by
+//   rethrow_interrupted: same code, a message naming the session, the step in progress, the frames
+//   stored and --resume; the interruption is recorded (Session::mark_interrupted). What was written
+//   stays valid and the session stays "capturing", i.e. resumable.
 #pragma once
 
 #include <functional>
 #include <mutex>
 #include <vector>
+
+#include "appfab/core/error.h"
 
 #include "appfab/camera/camera.h"
 #include "appfab/capture/session.h"
@@ -59,5 +63,9 @@ struct CaptureSummary {
 
 CaptureSummary run_capture(Session& session, camera::Camera& camera, LightController& lights,
                            const CaptureOptions& options = {});
+
+// Records the interruption in `session` and throws Error(e.code()) naming the session, `where`
+// ("in step 3 (profile_b0)"), the frames stored, e's message and --resume.
+[[noreturn]] void rethrow_interrupted(Session& session, const Error& e, const std::string& where);
 
 }  // namespace appfab::capture

@@ -12,7 +12,7 @@
 //                           fsync'ed line by line
 //     DIR/lock              the pid of the process capturing into DIR
 //   Every file except events.jsonl is written atomically (write to a temporary, fsync, rename).
-//   open() removes stray temporaries, ignores a torn last event line, and treats a frame as
+//   open() ignores stray temporaries and a torn last event line (resume() removes both), and treats a frame as
 //   present only when its record exists and the PNG matches the recorded size and hash: a
 //   half-written or corrupted file is never mistaken for a good one (read_frame re-checks).
 //   A session whose state is "capturing" and whose lock holder is not running was interrupted
@@ -112,6 +112,12 @@ class Session {
   void append_event(nlohmann::json event);
   std::vector<nlohmann::json> events() const;
   void mark_complete();
+  // Records why a capture stopped ({"reason", "where", "code"}) in the manifest's "interruptions"
+  // and as an "interrupted" event, as far as the disk still takes it; never throws. The state
+  // stays "capturing".
+  void mark_interrupted(const nlohmann::json& why) noexcept;
+  // "<where>: <reason>" of the last recorded interruption, "" when none was recorded.
+  std::string last_interruption() const;
 
  private:
   Session() = default;

@@ -1,8 +1,17 @@
 // Atomic file writes: the content goes to "<path>.tmp.<pid>", is flushed and fsync'ed, then renamed
 // over `path`. A reader therefore sees either the old file or the complete new one, never a
 // half-written one. Errors: Error(kIo) naming the path and the system error.
+//   append_file_durable(path, text) appends `text` in one write and fsyncs it; when the write or the
+//   fsync fails (disk full) the file is cut back to its old length, so no torn record stays behind,
+//   and Error(kIo) names the path and the system error.
+//   set_disk_budget_for_testing(n): for tests of a full disk. While set, commit_temporary and
+//   append_file_durable count the bytes of what they write against n; the write that crosses it
+//   fails as a full disk makes it fail (errno ENOSPC; the temporary is left with the bytes that
+//   fitted, then removed like any failed write). std::nullopt (the default) removes the limit.
 #pragma once
 
+#include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -15,5 +24,9 @@ std::string read_file(const std::string& path);  // Error(kIo) when unreadable
 std::string temporary_path_for(const std::string& path);
 // fsync + rename(tmp, path); removes tmp and throws Error(kIo) on failure.
 void commit_temporary(const std::string& tmp, const std::string& path);
+
+void append_file_durable(const std::string& path, std::string_view text);
+
+void set_disk_budget_for_testing(std::optional<std::uint64_t> bytes);
 
 }  // namespace appfab
