@@ -120,8 +120,8 @@ void run_capture_command(const CaptureArgs& a) {
     info.kind = a.kind;
     info.plan = plan;
     info.geometry = g;
-    info.device = firmware ? capture::describe_firmware_device(*dev, a.device, cam->info().serial)
-                           : leds->describe();
+    info.device =
+        firmware ? capture::describe_firmware_device(*dev, a.device, cam->info().serial) : leds->describe();
     const auto ci = cam->info();
     info.camera = {
         {"name", ci.name}, {"driver", ci.driver}, {"serial", ci.serial}, {"bit_depth", ci.bit_depth}};

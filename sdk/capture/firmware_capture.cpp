@@ -71,8 +71,8 @@ fw::Program program_from_plan(const CapturePlan& plan, const ProgramTiming& t) {
     if (cs.led.set == camera::LedState::Set::kOff)
       throw Error(ErrorCode::kInvalidArgument, pre + ": only the final dark step may leave the LEDs off");
     if (cs.exposures_us.size() > fw::kMaxExposures)
-      throw Error(ErrorCode::kInvalidArgument, pre + ": more than " + std::to_string(fw::kMaxExposures) +
-                                                   " exposures");
+      throw Error(ErrorCode::kInvalidArgument,
+                  pre + ": more than " + std::to_string(fw::kMaxExposures) + " exposures");
     fw::Step& s = p.steps[i];
     s.set = cs.led.set == camera::LedState::Set::kReflectance ? 0 : 1;
     s.channel = static_cast<std::uint8_t>(cs.led.channel);
@@ -84,8 +84,8 @@ fw::Program program_from_plan(const CapturePlan& plan, const ProgramTiming& t) {
     for (std::size_t k = 0; k < cs.exposures_us.size(); ++k) {
       const double e = cs.exposures_us[k];
       if (e != std::floor(e) || e > 4e9)
-        throw Error(ErrorCode::kInvalidArgument, pre + ": exposure " + std::to_string(e) +
-                                                     " us is not a whole number of microseconds");
+        throw Error(ErrorCode::kInvalidArgument,
+                    pre + ": exposure " + std::to_string(e) + " us is not a whole number of microseconds");
       s.exposure_us[k] = static_cast<std::uint32_t>(e);
     }
   }
@@ -121,6 +121,17 @@ CaptureSummary run_firmware_capture(Session& session, camera::Camera& cam, devic
   require(plan.steps.size() == static_cast<std::size_t>(program.n_steps) + 1,
           "run_firmware_capture: the session's plan does not have one step per program step plus \"dark\"");
   const std::string link = dev.info().link;
+  // A step's events come when its LED goes off: wait the longest step (in real time, as on a real
+  // instrument; a faster sim only comes sooner) plus the gap before it, on top of event_timeout.
+  std::uint64_t longest_us = 0;
+  for (int i = 0; i < program.n_steps; ++i) {
+    const fw::Step& st = program.steps[i];
+    std::uint64_t us = (i == 0 ? program.lead_in_us : program.step_gap_us) + std::uint64_t{st.warmup_us};
+    for (int k = 0; k < st.n_exposures; ++k) us += std::uint64_t{st.exposure_us[k]} + st.gap_us;
+    longest_us = std::max(longest_us, us);
+  }
+  const std::chrono::milliseconds notice_wait =
+      options.event_timeout + std::chrono::milliseconds(static_cast<std::int64_t>(longest_us / 1000));
   CaptureSummary summary;
   Progress progress("capture", plan.frame_count());
   // Where the program is: the step of the next event (events of a step arrive when its LED goes off).
@@ -163,16 +174,15 @@ CaptureSummary run_firmware_capture(Session& session, camera::Camera& cam, devic
     cam.set_gain(plan.gain);
     cam.start();
     for (;;) {
-      const auto e = dev.next_event(options.event_timeout);
+      const auto e = dev.next_event(notice_wait);
       if (!e)
-        throw Error(ErrorCode::kTimeout, "device '" + link + "': no notice within " +
-                                             std::to_string(options.event_timeout.count()) + " ms");
+        throw Error(ErrorCode::kTimeout,
+                    "device '" + link + "': no notice within " + std::to_string(notice_wait.count()) + " ms");
       if (e->kind == device::DeviceEvent::Kind::kRunDone) {
         if (e->done.status != static_cast<std::uint16_t>(fw::Status::kOk))
-          throw Error(ErrorCode::kDevice,
-                      "device '" + link + "': run ended with status " +
-                          fw::status_name(static_cast<fw::Status>(e->done.status)) + " (" +
-                          std::to_string(e->done.status) + ")");
+          throw Error(ErrorCode::kDevice, "device '" + link + "': run ended with status " +
+                                              fw::status_name(static_cast<fw::Status>(e->done.status)) +
+                                              " (" + std::to_string(e->done.status) + ")");
         if (e->done.events != events_seen)
           throw Error(ErrorCode::kDevice, "device '" + link + "': the firmware sent " +
                                               std::to_string(e->done.events) + " exposure events, " +
@@ -185,11 +195,10 @@ CaptureSummary run_firmware_capture(Session& session, camera::Camera& cam, devic
       ++events_seen;
       if (ev.program_id != program.id || ev.step >= program.n_steps ||
           ev.exposure >= program.steps[ev.step].n_exposures)
-        throw Error(ErrorCode::kProtocol, "device '" + link + "': event for program " +
-                                              std::to_string(ev.program_id) + " step " +
-                                              std::to_string(ev.step) + " exposure " +
-                                              std::to_string(ev.exposure) + " is not part of program " +
-                                              std::to_string(program.id));
+        throw Error(ErrorCode::kProtocol,
+                    "device '" + link + "': event for program " + std::to_string(ev.program_id) + " step " +
+                        std::to_string(ev.step) + " exposure " + std::to_string(ev.exposure) +
+                        " is not part of program " + std::to_string(program.id));
       running_step = ev.step;
       const fw::Step& st = program.steps[ev.step];
       const CaptureStep& cs = plan.steps.at(ev.step);
@@ -202,10 +211,9 @@ CaptureSummary run_firmware_capture(Session& session, camera::Camera& cam, devic
         throw Error(ErrorCode::kProtocol, "device '" + link + "': event step " + std::to_string(ev.step) +
                                               " exposure " + std::to_string(ev.exposure) +
                                               " has an empty trigger window");
-      const double on_fraction =
-          static_cast<double>(device::LedTimeline::from_events({ev}).on_ticks(
-              ev.set, ev.channel, ev.trigger_start_tick, ev.trigger_end_tick)) /
-          static_cast<double>(window);
+      const double on_fraction = static_cast<double>(device::LedTimeline::from_events({ev}).on_ticks(
+                                     ev.set, ev.channel, ev.trigger_start_tick, ev.trigger_end_tick)) /
+                                 static_cast<double>(window);
       camera::LedState lit{set_of(ev.set), ev.channel,
                            static_cast<double>(st.level) / fw::Limits{}.max_level * on_fraction};
       led_for_frame(lit);

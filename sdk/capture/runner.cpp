@@ -31,7 +31,8 @@ void rethrow_interrupted(Session& session, const Error& e, const std::string& wh
                           std::to_string(session.frame_count()) + " of " +
                           std::to_string(session.plan().frame_count()) + " frames stored: " + e.what() +
                           " (the frames stored are kept; continue with --resume)";
-  session.mark_interrupted({{"reason", e.what()}, {"where", where}, {"code", std::string(error_code_name(e.code()))}});
+  session.mark_interrupted(
+      {{"reason", e.what()}, {"where", where}, {"code", std::string(error_code_name(e.code()))}});
   throw Error(e.code(), msg);
 }
 

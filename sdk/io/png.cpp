@@ -53,8 +53,9 @@ void write_rows(const std::string& path, int width, int height, int channels, in
     png_destroy_write_struct(&png, &info);
     f.reset();
     std::remove(tmp.c_str());
-    throw Error(ErrorCode::kIo, "cannot write '" + path + "': " + err +
-                                    (sys != 0 ? std::string(" (") + std::strerror(sys) + ")" : std::string()));
+    throw Error(ErrorCode::kIo,
+                "cannot write '" + path + "': " + err +
+                    (sys != 0 ? std::string(" (") + std::strerror(sys) + ")" : std::string()));
   }
   png_init_io(png, f.get());
   png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height), bits,

@@ -272,8 +272,8 @@ std::map<std::string, std::string> frame_hashes(const std::string& session) {
 
 std::vector<std::string> sim_capture_args(const std::string& device, const std::string& program,
                                           const std::string& session) {
-  return {appfab(), "capture",   "--device", device,  "--program", program, "--kind",
-          "calibration", "--session", session, "--seed", "5"};
+  return {appfab(), "capture",     "--device",  device,  "--program", program,
+          "--kind", "calibration", "--session", session, "--seed",    "5"};
 }
 
 // The uninterrupted run every interrupted + resumed one must equal, and its calibration.
@@ -336,7 +336,8 @@ TEST(CaptureCli, UnpluggedSimFirmwareIsNamedAndTheSessionResumes) {
   ::waitpid(sim, &status, 0);
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 3) << "the sim did not lose power";
   EXPECT_EQ(r.exit_code, 1) << r.out;
-  EXPECT_NE(r.err.find("interrupted in step 2 (reflectance_b2) with 16 of 48 frames stored"), std::string::npos)
+  EXPECT_NE(r.err.find("interrupted in step 2 (reflectance_b2) with 16 of 48 frames stored"),
+            std::string::npos)
       << r.err;
   EXPECT_NE(r.err.find("device gone"), std::string::npos) << r.err;
   EXPECT_EQ(records(session), 16u);

@@ -111,7 +111,7 @@ TEST(V4l2, StaleFrameFilterPicksTheFirstFrameAfterTheTriggerWhateverTheClockOffs
         int accepted = -1;
         for (int n = first_not_done; n < first_not_done + 5 && accepted < 0; ++n) {
           const double driver_timestamp_s = n * period_s + offset_s;  // what the buffer carries
-          (void)driver_timestamp_s;  // the filter needs none of it
+          (void)driver_timestamp_s;                                   // the filter needs none of it
           if (filter.accept()) accepted = n;
         }
         ASSERT_GE(accepted, 0);

@@ -12,8 +12,8 @@
 #include <filesystem>
 #include <map>
 
-#include "appfab/camera/virtual_camera.h"
 #include "../../camera/tests/half_geometry.h"
+#include "appfab/camera/virtual_camera.h"
 #include "appfab/core/error.h"
 #include "appfab/io/atomic_file.h"
 
@@ -82,8 +82,7 @@ camera::DeviceGeometry small_geometry() { return camera::testing::half_resolutio
 struct Bench {
   camera::LedState lit;
   camera::VirtualBenchCamera cam;
-  Bench()
-      : cam(small_geometry(), scene(), options(), [this](std::int64_t) { return lit; }) {}
+  Bench() : cam(small_geometry(), scene(), options(), [this](std::int64_t) { return lit; }) {}
   static camera::VirtualScene scene() {
     camera::VirtualScene s;
     s.observed_reflectance = std::vector<double>(5, 0.3);

@@ -19,8 +19,8 @@
 //   becomes an appfab.program (program_from_plan, stored as <session>/program.json) that runs on
 //   the instrument at options.device_uri ("sim": a fresh appfab_fw_sim at options.sim_speed) and
 //   the camera renders every EXPOSURE event with the LED state the firmware reports; the sessions
-//   are ordinary capture sessions (events.jsonl holds the firmware's events). The result carries the truth: the rendered ρ and the rendered
-//   profile at the measured radii.
+//   are ordinary capture sessions (events.jsonl holds the firmware's events). The result carries
+//   the truth: the rendered ρ and the rendered profile at the measured radii.
 //   Errors: Error(kFormat) naming the file and field for malformed sample files (NaN included);
 //   Error(kInvalidArgument) for out-of-range options or a band count that differs from the geometry.
 #pragma once

@@ -67,8 +67,8 @@ struct V4l2Uri {
 V4l2Uri parse_v4l2_uri(const std::string& uri);  // Error(kInvalidArgument) naming the URI
 
 struct V4l2Options {
-  int buffers = 4;    // mmap buffers, 2..32
-  int y16_bits = 16;  // significant bits of Y16 data, 8..16
+  int buffers = 4;        // mmap buffers, 2..32
+  int y16_bits = 16;      // significant bits of Y16 data, 8..16
   int settle_frames = 1;  // frames discarded after a trigger's drain, 1..8 (StaleFrameFilter)
   void validate() const;
 };

@@ -10,13 +10,14 @@
 //   give the same name twice are refused (Error(kInvalidArgument) naming the step).
 //   program_from_plan(plan, timing) is its inverse for plans whose last step is "dark" (LED off) and
 //   whose other steps light one LED each with integer-µs exposures: the firmware program with the
-//   given timing (lead-in, warm-up, gaps), validated against the instrument's limits
+//   given timing (lead-in, warm-up, gaps; hardware trigger), validated against the instrument's limits
 //   (Error(kInvalidArgument) naming the step). plan_from_program(program_from_plan(p)) has p's steps.
 //
 //   run_firmware_capture(session, camera, device, program, led_for_frame, options) uploads the
-//   program, arms and starts it, and handles each EXPOSURE event as it arrives: the event goes into
-//   the session's events.jsonl ("type": "firmware_exposure", the keys of docs/protocol.md plus
-//   "session_step"), led_for_frame receives the LED state the firmware reports for that exposure
+//   program (also written as DIR/program.json, an appfab.program), arms and starts it, and
+//   handles each EXPOSURE event as it arrives: the event goes into the session's events.jsonl
+//   ("type": "firmware_exposure", the keys of docs/protocol.md plus "session_step"),
+//   led_for_frame receives the LED state the firmware reports for that exposure
 //   (the event's set/channel at the step's drive, times the fraction of the trigger window
 //   [trigger_start, trigger_end) the LED was on), and the camera is triggered for one frame, which
 //   the session stores with the step's nominal LED state (the rendered drive is in the "frame"
@@ -25,12 +26,13 @@
 //   the device must report every LED off; then the dark frames are taken and the session is marked
 //   complete. Progress: "capture" per frame.
 //   Interruptions: when the device link fails (unplugged: Error(kDevice)), no notice arrives within
-//   options.event_timeout (Error(kTimeout)), the run ends with a fault status, events were lost
-//   (RUN_DONE counts more than arrived), or a write fails (disk full: Error(kIo)), the error is
-//   rethrown with the same code and a message naming the session, the step the program was in
-//   ("step 3 (profile_b0)"), how many frames are stored, and "--resume"; the session stays
-//   "capturing" with an "interruption" record in its manifest (and an "interrupted" event) when the
-//   disk still takes them, so Session::open reports it interrupted and it can be resumed.
+//   options.event_timeout plus the program's longest step (Error(kTimeout)), the run ends with a
+//   fault status, events were lost (RUN_DONE counts more than arrived), or a write fails (disk
+//   full: Error(kIo)), the error is rethrown with the same code and a message naming the session,
+//   the step the program was in ("step 3 (profile_b0)"), how many frames are stored, and
+//   "--resume"; the session stays
+//   "capturing" with an "interruptions" record in its manifest (and an "interrupted" event) when
+//   the disk still takes them, so Session::open reports it interrupted and it can be resumed.
 //   describe_firmware_device gives the session's "device" block: uri, serial, board, firmware
 //   version, link.
 #pragma once

@@ -12,8 +12,9 @@
 //                           fsync'ed line by line
 //     DIR/lock              the pid of the process capturing into DIR
 //   Every file except events.jsonl is written atomically (write to a temporary, fsync, rename).
-//   open() ignores stray temporaries and a torn last event line (resume() removes both), and treats a frame as
-//   present only when its record exists and the PNG matches the recorded size and hash: a
+//   open() ignores stray temporaries and a torn last event line (resume() removes both), and
+//   treats a frame as present only when its record exists and the PNG matches the recorded size
+//   and hash: a
 //   half-written or corrupted file is never mistaken for a good one (read_frame re-checks).
 //   A session whose state is "capturing" and whose lock holder is not running was interrupted
 //   (kill -9, device unplugged, disk full): interrupted() is true; the capture can be resumed
