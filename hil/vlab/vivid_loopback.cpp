@@ -29,6 +29,7 @@
 #include <ctime>
 #include <numbers>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "appfab/camera/v4l2_camera.h"
@@ -267,10 +268,10 @@ int run(const std::string& cap_path, const std::string& out_path, const std::str
     written.push_back(std::move(img));
   }
 
-  // Free-running delivery order (kExternal), frames matched by content. In software-trigger mode
-  // one run captured only 3 frames in 12 s (every later frame dropped as stale by the
-  // timestamp-before-trigger filter, it seems: METRIC max_timestamp_lag_ms shows how far vivid's
-  // timestamps trail the host clock under TCG).
+  // Free-running delivery order (kExternal), frames matched by content. (With the camera's first,
+  // timestamp-based stale-frame filter, software-trigger mode once captured only 3 frames in 12 s:
+  // vivid's timestamps trail the host clock under TCG. The software-trigger check after the
+  // bracket guards the dequeue-order filter that replaced it.)
   camera.set_trigger_mode(cam::TriggerMode::kExternal);
   // Stream: keep the output queue fed with frame k until a capture equal to it arrives.
   for (std::uint32_t i = 0; i < req.count; ++i) {
@@ -320,6 +321,32 @@ int run(const std::string& cap_path, const std::string& out_path, const std::str
   }
   check("gain_control", gain_ok && !gains.empty(), "frames' gain (asked 2, 1, 1): " + gains);
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // Software trigger on a driver whose timestamps trail the host clock (METRIC
+  // max_timestamp_lag_ms below): every trigger must still be answered, since the camera's
+  // StaleFrameFilter goes by dequeue order after draining, never by comparing clocks. Whether the
+  // answer shows the output's current picture is reported, not required: between triggers vivid's
+  // output queue may run dry and the loop then shows vivid's own test pattern.
+  camera.set_trigger_mode(cam::TriggerMode::kSoftware);
+  const int triggers = 3;
+  int answered = 0, current = 0;
+  for (int i = 0; i < triggers; ++i) {
+    const std::int64_t until = now_ns() + 300000000LL;
+    while (now_ns() < until) {
+      feed(out, written[2]);
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    camera.software_trigger();
+    try {
+      const cam::Frame f = camera.wait_frame(5000);
+      ++answered;
+      if (differing(f.pixels, written[2]) == 0) ++current;
+    } catch (const Error& e) {
+      if (e.code() != ErrorCode::kTimeout) throw;
+    }
+  }
+  check("software_trigger", answered == triggers,
+        std::to_string(answered) + " of " + std::to_string(triggers) + " software triggers answered within 5 s (" +
+            std::to_string(current) + " showing the output's current picture)");
   must(out.fd, VIDIOC_STREAMOFF, &type, "VIDIOC_STREAMOFF (output)");
   camera.stop();
   check("timestamps", monotonic && in_past && captured > 0,

@@ -32,7 +32,7 @@ void register_fit(CLI::App& app, Globals&) {
   static bool material_json = false;
   material->add_option("--measurement", measurement_path, "Measurement file (appfab.measurement)")
       ->required();
-  static double rho_weight = fit::ForwardModel{}.rho_weight;
+  static double rho_weight = fit::kDefaultRhoWeight;
   auto add_rho_weight = [](CLI::App* sub) {
     sub->add_option("--rho-weight", rho_weight,
                     "Weight of the reflectance term in the fit objective (1 = eq. 3.7 as printed)")

@@ -49,7 +49,7 @@ void register_recipe(CLI::App& app, Globals&) {
   sub->add_option("--max-fraction", mixture.max_fraction, "Largest fraction of any pigment")
       ->capture_default_str();
   sub->add_option("--k-reg", local_options.k_reg, "Local regulariser k_reg (§3.6)")->capture_default_str();
-  static double rho_weight = fit::ForwardModel{}.rho_weight;
+  static double rho_weight = fit::kDefaultRhoWeight;
   sub->add_option("--rho-weight", rho_weight,
                   "Weight of the reflectance term in the fit objective (1 = eq. 3.7 as printed)")
       ->capture_default_str()

@@ -25,6 +25,22 @@ TEST(Cli, HelpListsSubcommandsAndExitsZero) {
   EXPECT_NE(r.out.find("version"), std::string::npos) << r.out;
 }
 
+// Setting up the command line reads no data file: a command that needs none (help, device list,
+// as in the virtual USB lab's guest) works where data/ is absent, and one that needs a file fails
+// with exit 1 naming it — not with an uncaught exception at start-up.
+TEST(Cli, StartsWithoutTheDataFolderAndNamesAMissingDataFile) {
+  const std::string env = "APPFAB_DATA_DIR=/nonexistent/appfab-data";
+  for (const char* sub : {"fit", "recipe", "bench", "optics", "measure"}) {
+    const auto r = run_command({"/usr/bin/env", env, appfab(), sub, "--help"});
+    EXPECT_EQ(r.exit_code, 0) << sub << ": " << r.err;
+  }
+  const auto r = run_command({"/usr/bin/env", env, appfab(), "optics", "rho", "--albedo", "0.9",
+                              "--optical-thickness", "inf"});
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("rho_table_eta1.41.json"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("terminate called"), std::string::npos) << r.err;
+}
+
 TEST(Cli, BadOptionIsAUsageErrorOnStderr) {
   const auto r = run_command({appfab(), "--no-such-option"});
   EXPECT_EQ(r.exit_code, 2);

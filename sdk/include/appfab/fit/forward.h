@@ -32,6 +32,9 @@
 
 namespace appfab::fit {
 
+// Default w_ρ (ForwardModel::rho_weight); a constant so a default can be shown without loading the table.
+inline constexpr double kDefaultRhoWeight = 100.0;
+
 struct ForwardModel {
   const optics::RhoTable* rho_table = &optics::RhoTable::builtin();
   double eta = 1.41;  // §3.3: measured silicone index
@@ -41,7 +44,7 @@ struct ForwardModel {
   // reflectance error ((Δρ)² ≈ 5e-5), so the fits trade ρ for shape: on the §3.9.1 study (MC, 50k
   // photons, 4 targets) the replicas' mean relative ρ error was 0.61 % at w_ρ = 1, 0.41 % at 100 and
   // 0.52 % at 1000 (mfp error 4.9 / 6.1 / 10.2 %); docs/fit_validation.md.
-  double rho_weight = 100.0;
+  double rho_weight = kDefaultRhoWeight;
 
   template <typename T>
   T rho(const T& albedo, const T& sigma_t_per_mm, double thickness_mm) const {

@@ -34,7 +34,7 @@ struct StudyOptions {
   int targets = 14;            // §3.9.1
   double thickness_mm = 30.0;  // §3.9.1: "a thickness of 30 scene units"
   bool local = true;
-  double rho_weight = ForwardModel{}.rho_weight;  // w_ρ of every fit (forward.h)
+  double rho_weight = kDefaultRhoWeight;  // w_ρ of every fit (forward.h)
   SingleFitOptions single;
   PigmentFitOptions pigment_fit;
   LocalOptions local_options;
