@@ -203,26 +203,82 @@ struct Snap {
   }
 };
 
+// Where the straight move a -> b passes more than tol_mm below the exact tip height between them (a
+// tip height that falls off a cliff between two neighbouring grid points: past a wall taller than
+// the tool's cutting profile the wall leaves the tool's radius at once, and the rim of a straight
+// move would cut into it), appends a step: across at the higher of the two heights, then straight
+// down (or up first, then across). Between two neighbouring grid points the tip height stays
+// below the higher end but at a peak, which the grid cannot hold either.
+// A cliff can fall between any two samples of the segment, so a height difference larger than the
+// tool's profile allows (profile_slope) steps without looking further.
+double profile_slope(const Tool& t);
+Move step_corner(const Move& a, const Move& b) {
+  Move corner = a.z_mm >= b.z_mm ? b : a;
+  corner.z_mm = std::max(a.z_mm, b.z_mm);
+  corner.feed_mm_per_s = b.feed_mm_per_s;
+  return corner;
+}
+void step_if_below(const DropCutter& dc, const Move& a, const Move& b, double tol_mm,
+                   std::vector<Move>& out) {
+  const double len = std::hypot(b.x_mm - a.x_mm, b.y_mm - a.y_mm);
+  if (std::abs(b.z_mm - a.z_mm) <= profile_slope(dc.tool()) * len + tol_mm) {
+    double err = 0;
+    for (double t : {0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875})
+      err = std::max(err, dc.tip_at(a.x_mm + t * (b.x_mm - a.x_mm), a.y_mm + t * (b.y_mm - a.y_mm)) -
+                              (a.z_mm + t * (b.z_mm - a.z_mm)));
+    if (err <= tol_mm) return;
+  }
+  out.push_back(step_corner(a, b));
+}
+
+// The steepest the tip height can change along a line without a cliff: the tool profile's slope
+// short of its rim (a V-bit's cone, a ball near its equator; 0 for a flat end).
+double profile_slope(const Tool& t) {
+  const double R = t.radius_mm();
+  return (t.profile_mm(0.995 * R) - t.profile_mm(0.985 * R)) / (0.01 * R);
+}
+
+// Inserts the steps of step_if_below into a dense line of toolpoints where neighbours' heights
+// differ by more than the tool's profile allows (the only pairs that can hold a cliff).
+std::vector<Move> step_cliffs(const DropCutter& dc, const std::vector<Move>& pts, double tol_mm) {
+  const double slope = profile_slope(dc.tool());
+  std::vector<Move> out;
+  out.reserve(pts.size());
+  for (std::size_t k = 0; k < pts.size(); ++k) {
+    out.push_back(pts[k]);
+    if (k + 1 == pts.size()) break;
+    const Move &a = pts[k], &b = pts[k + 1];
+    if (std::abs(b.z_mm - a.z_mm) > slope * std::hypot(b.x_mm - a.x_mm, b.y_mm - a.y_mm) + tol_mm)
+      out.push_back(step_corner(a, b));
+  }
+  return out;
+}
+
 // Adaptive drop-cutter sampling. On a sampled surface the exact tip height between two toolpoints
 // is not linear: a V-bit's tip flat or a ball rides on one sample while it moves away from it, so a
 // straight move between toolpoints on a wall would pass below the tip height in between and cut
 // into the samples beside the line. Every segment is checked against the exact drop-cutter at its
 // quarter points; the worst one beyond tol_mm is inserted (recursively, up to 8 levels) until the chord is
-// within tol_mm of it.
+// within tol_mm of it; where no point fits between two on the output grid, a step (see below).
 void subdivide(const DropCutter& dc, const Snap& snap, const Move& a, const Move& b, double tol_mm, int depth,
                std::vector<Move>& out) {
-  if (depth == 0) return;
   Move best = a;
   double worst = tol_mm;
+  bool on_grid = false;                 // an interior point on the output grid exists
   for (double t : {0.25, 0.5, 0.75}) {  // the tip height can peak anywhere between the two
     Move m = a;
     m.x_mm = snap.x(a.x_mm + t * (b.x_mm - a.x_mm)), m.y_mm = snap.y(a.y_mm + t * (b.y_mm - a.y_mm));
     if ((m.x_mm == a.x_mm && m.y_mm == a.y_mm) || (m.x_mm == b.x_mm && m.y_mm == b.y_mm)) continue;
+    on_grid = true;
     m.z_mm = dc.tip_at(m.x_mm, m.y_mm);
     const double dx = b.x_mm - a.x_mm, dy = b.y_mm - a.y_mm, len2 = dx * dx + dy * dy;
     const double tt = len2 > 0 ? ((m.x_mm - a.x_mm) * dx + (m.y_mm - a.y_mm) * dy) / len2 : t;
     const double err = m.z_mm - (a.z_mm + tt * (b.z_mm - a.z_mm));
     if (err > worst) worst = err, best = m;
+  }
+  if (!on_grid || depth == 0) {
+    step_if_below(dc, a, b, tol_mm, out);
+    return;
   }
   if (worst <= tol_mm) return;
   subdivide(dc, snap, a, best, tol_mm, depth - 1, out);
@@ -411,7 +467,15 @@ Plan plan_toolpath(const HeightMap& design_in, const Machine& machine, const Pla
     offset_tool.diameter_mm = rt.diameter_mm + 2 * opt.allowance_mm;
     const DropCutter rdc(design, offset_tool, zmin);
     const double Rr = rt.radius_mm();
-    const Region reg{fx0 - Rr, fx1 + Rr, fy0 - Rr, fy1 + Rr};
+    // Clear everything the finishing tool reaches (its centres go R beyond the map, its radius R
+    // further, and a sample more), within the stock less the clamping band: a V-bit meeting uncut
+    // stock there would bury its shank.
+    const double ext = std::max(Rr, 2 * tool.radius_mm() - Rr + p);
+    const double mx = sx0 + opt.stock.clamp_margin_mm + Rr, my = sy0 + opt.stock.clamp_margin_mm + Rr;
+    const double Mx = sx0 + opt.stock.x_mm - opt.stock.clamp_margin_mm - Rr;
+    const double My = sy0 + opt.stock.y_mm - opt.stock.clamp_margin_mm - Rr;
+    const Region reg{std::max(mx, fx0 - ext), std::min(Mx, fx1 + ext), std::max(my, fy0 - ext),
+                     std::min(My, fy1 + ext)};
     const double step = opt.rough_stepover_mm > 0 ? opt.rough_stepover_mm : 0.4 * rt.diameter_mm;
     const auto ys = line_positions(reg.y0, reg.y1, step);
     const auto [i0, i1] = sample_span(reg.x0, reg.x1, design.origin_x_mm, p);
@@ -502,6 +566,7 @@ Plan plan_toolpath(const HeightMap& design_in, const Machine& machine, const Pla
               pts.push_back(mv);
           }
         if (l % 2 == 1) std::reverse(pts.begin(), pts.end());
+        pts = step_cliffs(finish_dc, pts, 0.5 * opt.chord_tol_mm);
         if (!first) {
           // Zig-zag link: a drop-cutter path across from the previous line's end, at the boundary.
           const Move& from = op.moves.back();

@@ -261,6 +261,15 @@ double VerifierTool::height_at(double r) const {
   }
 }
 
+double VerifierTool::reach_mm(double dz_mm) const {
+  if (dz_mm <= 0) return -1.0;  // the tool surface is nowhere below the tip
+  switch (kind) {
+    case 1: return dz_mm >= radius_mm ? radius_mm : std::sqrt(dz_mm * (2 * radius_mm - dz_mm));
+    case 2: return std::min(radius_mm, tip_radius_mm + dz_mm / cone_slope);
+    default: return radius_mm;
+  }
+}
+
 VerifierTool verifier_tool(const std::string& spec) {
   std::vector<std::string> f;
   std::stringstream ss(spec);
@@ -294,6 +303,7 @@ VerifierTool verifier_tool(const std::string& spec) {
   }
   if (!(t.radius_mm > 0) || t.tip_radius_mm < 0 || t.tip_radius_mm >= t.radius_mm)
     throw Error(ErrorCode::kInvalidArgument, "tool '" + spec + "': bad dimensions");
+  if (t.kind == 2) t.cutting_length_mm = (t.radius_mm - t.tip_radius_mm) * t.cone_slope;  // the cone
   return t;
 }
 
@@ -337,6 +347,160 @@ double swept_min(const VerifierTool& tool, double ax, double ay, double az, doub
     }
   }
   return std::min({f1, f2, f(lo), f(hi)});
+}
+
+// The stock top (a height map) with the maxima of its 8 x 8-cell blocks and of its 64 x 64-cell
+// super-blocks. A cut marks the blocks it lowered stale; a query recomputes stale maxima, so every
+// maximum read is the exact maximum of the cells under it. They only serve to skip cells a move
+// cannot reach: the cells themselves are always compared exactly.
+class DexelStock {
+ public:
+  static constexpr int kB = 8, kS = 8;  // cells per block side, blocks per super-block side
+  explicit DexelStock(HeightMap& m)
+      : m_(m),
+        bnx_((m.nx + kB - 1) / kB),
+        bny_((m.ny + kB - 1) / kB),
+        snx_((bnx_ + kS - 1) / kS),
+        sny_((bny_ + kS - 1) / kS),
+        bmax_(static_cast<std::size_t>(bnx_) * bny_),
+        smax_(static_cast<std::size_t>(snx_) * sny_),
+        bstale_(bmax_.size(), 1),
+        sstale_(smax_.size(), 1) {}
+  int nx() const { return m_.nx; }
+  int ny() const { return m_.ny; }
+  float& cell(int i, int j) { return m_.at(i, j); }
+  void lowered(int i, int j) {
+    bstale_[static_cast<std::size_t>(j / kB) * bnx_ + i / kB] = 1;
+    sstale_[static_cast<std::size_t>(j / (kB * kS)) * snx_ + i / (kB * kS)] = 1;
+  }
+  int blocks_x() const { return bnx_; }
+  int blocks_y() const { return bny_; }
+  float block_max(int bi, int bj) {
+    const std::size_t k = static_cast<std::size_t>(bj) * bnx_ + bi;
+    if (bstale_[k]) {
+      float v = -std::numeric_limits<float>::infinity();
+      for (int j = bj * kB; j < std::min(m_.ny, (bj + 1) * kB); ++j)
+        for (int i = bi * kB; i < std::min(m_.nx, (bi + 1) * kB); ++i) v = std::max(v, m_.at(i, j));
+      bmax_[k] = v, bstale_[k] = 0;
+    }
+    return bmax_[k];
+  }
+  // The maximum over the super-blocks that meet the cell range [i0, i1] x [j0, j1] (an upper bound
+  // of the stock there).
+  float region_max(int i0, int i1, int j0, int j1) {
+    float v = -std::numeric_limits<float>::infinity();
+    for (int sj = j0 / (kB * kS); sj <= j1 / (kB * kS); ++sj)
+      for (int si = i0 / (kB * kS); si <= i1 / (kB * kS); ++si) {
+        const std::size_t k = static_cast<std::size_t>(sj) * snx_ + si;
+        if (sstale_[k]) {
+          float w = -std::numeric_limits<float>::infinity();
+          for (int bj = sj * kS; bj < std::min(bny_, (sj + 1) * kS); ++bj)
+            for (int bi = si * kS; bi < std::min(bnx_, (si + 1) * kS); ++bi)
+              w = std::max(w, block_max(bi, bj));
+          smax_[k] = w, sstale_[k] = 0;
+        }
+        v = std::max(v, smax_[k]);
+      }
+    return v;
+  }
+
+ private:
+  HeightMap& m_;
+  int bnx_, bny_, snx_, sny_;
+  std::vector<float> bmax_, smax_;
+  std::vector<char> bstale_, sstale_;
+};
+
+// Distance in XY from (px, py) to the segment a-b.
+double segment_distance(double ax, double ay, double bx, double by, double px, double py) {
+  const double dx = bx - ax, dy = by - ay, a = dx * dx + dy * dy;
+  double t = a > 1e-18 ? ((px - ax) * dx + (py - ay) * dy) / a : 0.0;
+  t = std::clamp(t, 0.0, 1.0);
+  return std::hypot(ax + t * dx - px, ay + t * dy - py);
+}
+
+// Margin (mm) by which a lower bound of the tool surface must clear the stock before a cell or
+// block is skipped: far above the rounding of the bounds, far below any figure reported.
+constexpr double kSkipMargin_mm = 1e-9;
+
+// Sweeps the tool along a -> b through the stock: every cell keeps min(stock, swept_min). Returns
+// the deepest cut (stock - swept_min over the cells lowered; 0 when none). brute: evaluate every
+// cell within the tool's radius (the reference); otherwise skip, exactly, the super-blocks, blocks
+// and cells whose stock the tool's lowest possible surface there, zlow + h(distance to the
+// segment), does not reach; the cells evaluated and the result are the same.
+// The lowest tip height of the move a -> b while (px, py) is within r of the tool axis.
+double lowest_tip_within(double r, double ax, double ay, double az, double bx, double by, double bz,
+                         double px, double py) {
+  const double dx = bx - ax, dy = by - ay, ex = ax - px, ey = ay - py;
+  const double a = dx * dx + dy * dy, b = 2 * (ex * dx + ey * dy), c = ex * ex + ey * ey;
+  if (a < 1e-18) return std::min(az, bz);
+  const double sq = std::sqrt(std::max(0.0, b * b - 4 * a * (c - r * r)));
+  const double lo = std::clamp((-b - sq) / (2 * a), 0.0, 1.0), hi = std::clamp((-b + sq) / (2 * a), 0.0, 1.0);
+  return std::min(az + lo * (bz - az), az + hi * (bz - az));
+}
+
+struct SweepResult {
+  double depth_mm = 0;  // deepest cut
+  double rub_mm = 0;    // deepest material met above the cutting length (the shank's part)
+};
+
+SweepResult sweep(DexelStock& st, const HeightMap& grid, const VerifierTool& tool, double ax, double ay,
+                  double az, double bx, double by, double bz, bool brute) {
+  const double p = grid.pixel_mm, gx0 = grid.origin_x_mm, gy0 = grid.origin_y_mm;
+  const double zlow = std::min(az, bz);
+  auto range = [&](double r, int& i0, int& i1, int& j0, int& j1) {
+    i0 = std::max(0, static_cast<int>(std::floor((std::min(ax, bx) - r - gx0) / p - 0.5)));
+    i1 = std::min(st.nx() - 1, static_cast<int>(std::ceil((std::max(ax, bx) + r - gx0) / p - 0.5)));
+    j0 = std::max(0, static_cast<int>(std::floor((std::min(ay, by) - r - gy0) / p - 0.5)));
+    j1 = std::min(st.ny() - 1, static_cast<int>(std::ceil((std::max(ay, by) + r - gy0) / p - 0.5)));
+    return i0 <= i1 && j0 <= j1;
+  };
+  int i0, i1, j0, j1;
+  SweepResult res;
+  if (!range(tool.radius_mm, i0, i1, j0, j1)) return res;
+  auto visit = [&](int i, int j) {
+    float& s = st.cell(i, j);
+    if (zlow >= s) return;  // the tool never gets below this cell's material
+    const double h = swept_min(tool, ax, ay, az, bx, by, bz, grid.x_mm(i), grid.y_mm(j));
+    if (h < s) {
+      res.depth_mm = std::max(res.depth_mm, s - h);
+      if (s - zlow > tool.cutting_length_mm)  // maybe above the cutting edges: look exactly
+        res.rub_mm = std::max(
+            res.rub_mm,
+            s - lowest_tip_within(tool.radius_mm, ax, ay, az, bx, by, bz, grid.x_mm(i), grid.y_mm(j)) -
+                tool.cutting_length_mm);
+      s = static_cast<float>(h);
+      st.lowered(i, j);
+    }
+  };
+  if (brute) {
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i) visit(i, j);
+    return res;
+  }
+  // The tool reaches no material farther than reach(max stock - zlow) from the segment.
+  const double top = st.region_max(i0, i1, j0, j1);
+  const double r = tool.reach_mm(top - zlow + kSkipMargin_mm);
+  if (r < 0 || !range(r, i0, i1, j0, j1)) return res;
+  constexpr int B = DexelStock::kB;
+  const double half_diag = std::sqrt(0.5) * (B - 1) * p;
+  for (int bj = j0 / B; bj <= j1 / B; ++bj)
+    for (int bi = i0 / B; bi <= i1 / B; ++bi) {
+      const double bm = st.block_max(bi, bj);
+      if (zlow >= bm) continue;
+      const double cx = gx0 + (bi * B + 0.5 * B) * p, cy = gy0 + (bj * B + 0.5 * B) * p;
+      const double dmin = segment_distance(ax, ay, bx, by, cx, cy) - half_diag;
+      if (dmin > 0 && zlow + tool.height_at(dmin) >= bm + kSkipMargin_mm) continue;
+      for (int j = std::max(j0, bj * B); j <= std::min(j1, bj * B + B - 1); ++j)
+        for (int i = std::max(i0, bi * B); i <= std::min(i1, bi * B + B - 1); ++i) {
+          const float s = st.cell(i, j);
+          if (zlow >= s) continue;
+          const double d = segment_distance(ax, ay, bx, by, grid.x_mm(i), grid.y_mm(j));
+          if (zlow + tool.height_at(d) >= s + kSkipMargin_mm) continue;
+          visit(i, j);
+        }
+    }
+  return res;
 }
 
 // The verifier's own reader of the set-up fields (post.h writes them).
@@ -395,6 +559,96 @@ Setup read_setup(const std::string& path, const std::string& text, bool gcode) {
 
 }  // namespace
 
+// ---------------------------------------------------------------------------------------------
+namespace {
+
+// out(i, j) = max (or min) of in over the square |di|, |dj| <= k (separable; cells beyond the
+// array are ignored).
+std::vector<float> square_extreme(const std::vector<float>& in, int w, int h, int k, bool take_max) {
+  auto pick = [take_max](float a, float b) { return take_max ? std::max(a, b) : std::min(a, b); };
+  std::vector<float> tmp(in), out(in.size());
+  for (int j = 0; j < h; ++j) {
+    const float* src = in.data() + static_cast<std::size_t>(j) * w;
+    float* dst = tmp.data() + static_cast<std::size_t>(j) * w;
+    for (int d = 1; d <= k; ++d)
+      for (int i = 0; i < w; ++i) {
+        if (i + d < w) dst[i] = pick(dst[i], src[i + d]);
+        if (i - d >= 0) dst[i] = pick(dst[i], src[i - d]);
+      }
+  }
+  out = tmp;
+  for (int d = 1; d <= k; ++d)
+    for (int j = 0; j < h; ++j) {
+      float* dst = out.data() + static_cast<std::size_t>(j) * w;
+      if (j + d < h) {
+        const float* a = tmp.data() + static_cast<std::size_t>(j + d) * w;
+        for (int i = 0; i < w; ++i) dst[i] = pick(dst[i], a[i]);
+      }
+      if (j - d >= 0) {
+        const float* b = tmp.data() + static_cast<std::size_t>(j - d) * w;
+        for (int i = 0; i < w; ++i) dst[i] = pick(dst[i], b[i]);
+      }
+    }
+  return out;
+}
+
+}  // namespace
+
+HeightMap reachable_surface(const HeightMap& design, const VerifierTool& tool) {
+  design.validate();
+  const double p = design.pixel_mm;
+  const int K = static_cast<int>(std::floor(tool.radius_mm / p + 1e-9));
+  struct Offset {
+    int di, dj;
+    float h;
+  };
+  std::vector<Offset> offs;
+  for (int dj = -K; dj <= K; ++dj)
+    for (int di = -K; di <= K; ++di) {
+      const double r = std::hypot(di * p, dj * p);
+      if (r <= tool.radius_mm) offs.push_back({di, dj, static_cast<float>(tool.height_at(r))});
+    }
+  // Lowest profile first: a search stops at the first offset that cannot change its result.
+  std::stable_sort(offs.begin(), offs.end(), [](const Offset& a, const Offset& b) { return a.h < b.h; });
+  const float floor_z = design.z_range().first;
+  // The design padded by 2K (the floor outside), the tips padded by K.
+  const int P = 2 * K, dw = design.nx + 2 * P, dh = design.ny + 2 * P;
+  std::vector<float> dz(static_cast<std::size_t>(dw) * dh, floor_z);
+  for (int j = 0; j < design.ny; ++j)
+    std::copy_n(design.z_mm.data() + static_cast<std::size_t>(j) * design.nx, design.nx,
+                dz.data() + static_cast<std::size_t>(j + P) * dw + P);
+  const std::vector<float> dmax = square_extreme(dz, dw, dh, K, true);
+  // tip(t) = max over q within R of design(q) - h(|q - t|): the drop-cutter at every sample.
+  const int tw = design.nx + 2 * K, th = design.ny + 2 * K;
+  std::vector<float> tip(static_cast<std::size_t>(tw) * th);
+  for (int tj = 0; tj < th; ++tj)
+    for (int ti = 0; ti < tw; ++ti) {
+      const std::size_t c = static_cast<std::size_t>(tj + K) * dw + (ti + K);
+      float best = dz[c];
+      const float top = dmax[c];
+      for (const Offset& o : offs) {
+        if (o.h >= top - best) break;
+        best = std::max(best, dz[c + static_cast<std::ptrdiff_t>(o.dj) * dw + o.di] - o.h);
+      }
+      tip[static_cast<std::size_t>(tj) * tw + ti] = best;
+    }
+  const std::vector<float> tmin = square_extreme(tip, tw, th, K, false);
+  // env(c) = min over tips t within R of tip(t) + h(|c - t|).
+  HeightMap env = design;
+  for (int j = 0; j < design.ny; ++j)
+    for (int i = 0; i < design.nx; ++i) {
+      const std::size_t c = static_cast<std::size_t>(j + K) * tw + (i + K);
+      float best = tip[c];
+      const float low = tmin[c];
+      for (const Offset& o : offs) {
+        if (o.h >= best - low) break;
+        best = std::min(best, tip[c + static_cast<std::ptrdiff_t>(o.dj) * tw + o.di] + o.h);
+      }
+      env.at(i, j) = best;
+    }
+  return env;
+}
+
 VerifyReport verify_toolpath(const std::string& path, const Machine& machine,
                              const std::vector<std::string>& tool_specs, const HeightMap& design,
                              const VerifyOptions& opt) {
@@ -430,6 +684,7 @@ VerifyReport verify_toolpath(const std::string& path, const Machine& machine,
     violation("the stock (" + num(su.stock.x_mm) + " x " + num(su.stock.y_mm) +
               " mm) does not cover the design");
   HeightMap stock(std::max(1, gnx), std::max(1, gny), p, gx0, gy0, static_cast<float>(z_top));
+  DexelStock dexel(stock);
   const double sx1 = su.stock_x0_mm + su.stock.x_mm, sy1 = su.stock_y0_mm + su.stock.y_mm;
 
   bool have_bounds = false;
@@ -476,27 +731,13 @@ VerifyReport verify_toolpath(const std::string& path, const Machine& machine,
         violation(at + ": spindle " + num(m.spindle_rpm) + " rpm outside the machine's range");
     }
     // Material removal.
-    const int i0 = std::max(0, static_cast<int>(std::floor((std::min(x, cx) - R - gx0) / p - 0.5)));
-    const int i1 = std::min(stock.nx - 1, static_cast<int>(std::ceil((std::max(x, cx) + R - gx0) / p - 0.5)));
-    const int j0 = std::max(0, static_cast<int>(std::floor((std::min(y, cy) - R - gy0) / p - 0.5)));
-    const int j1 = std::min(stock.ny - 1, static_cast<int>(std::ceil((std::max(y, cy) + R - gy0) / p - 0.5)));
-    const double zlow = std::min(z, cz);
-    double worst_rapid = 0;
-    bool cut_without_spindle = false;
-    for (int j = j0; j <= j1; ++j)
-      for (int i = i0; i <= i1; ++i) {
-        float& s = stock.at(i, j);
-        if (zlow >= s) continue;  // the tool never gets below this cell's material
-        const double h = swept_min(tool, cx, cy, cz, x, y, z, stock.x_mm(i), stock.y_mm(j));
-        if (h < s) {
-          const double depth = s - h;
-          if (m.rapid)
-            worst_rapid = std::max(worst_rapid, depth);
-          else if (!m.spindle_on && depth > opt.rapid_tol_mm)
-            cut_without_spindle = true;
-          s = static_cast<float>(h);
-        }
-      }
+    const SweepResult cut = sweep(dexel, stock, tool, cx, cy, cz, x, y, z, opt.brute_force);
+    const double depth = cut.depth_mm;
+    const double worst_rapid = m.rapid ? depth : 0;
+    if (cut.rub_mm > opt.rapid_tol_mm)
+      violation(at + ": material " + num(cut.rub_mm) + " mm above the tool's cutting length (" +
+                num(tool.cutting_length_mm) + " mm): the shank rubs");
+    const bool cut_without_spindle = !m.rapid && !m.spindle_on && depth > opt.rapid_tol_mm;
     if (worst_rapid > opt.rapid_tol_mm)
       violation(at + ": a rapid move cuts " + num(worst_rapid) + " mm of material");
     if (cut_without_spindle) violation(at + ": cuts material with the spindle off");
@@ -511,9 +752,12 @@ VerifyReport verify_toolpath(const std::string& path, const Machine& machine,
     violation("the moves span " + num(bd.z_max - bd.z_min) + " mm in Z, more than " + machine.name +
               "'s Z travel of " + num(machine.z_travel_mm) + " mm");
 
-  // Machined surface against the design.
+  // Machined surface against the design and against the best surface the (last) tool can leave.
+  HeightMap env;
+  if (opt.reach_analysis) env = reachable_surface(design, tools.back());
   double sum2 = 0, worst_gouge = 0, worst_left = -std::numeric_limits<double>::infinity();
-  long n = 0;
+  double worst_over_env = -std::numeric_limits<double>::infinity();
+  long n = 0, unreached = 0;
   for (int j = 0; j < design.ny; ++j)
     for (int i = 0; i < design.nx; ++i) {
       const int si = i + kx, sj = j + ky;
@@ -524,7 +768,18 @@ VerifyReport verify_toolpath(const std::string& path, const Machine& machine,
         worst_left = d, rep.deviation_x_mm = design.x_mm(i), rep.deviation_y_mm = design.y_mm(j);
       if (-d > worst_gouge)
         worst_gouge = -d, rep.gouge_x_mm = design.x_mm(i), rep.gouge_y_mm = design.y_mm(j);
+      if (!opt.reach_analysis) continue;
+      const double over = static_cast<double>(stock.at(si, sj)) - env.at(i, j);
+      if (over > worst_over_env)
+        worst_over_env = over, rep.reachable_deviation_x_mm = design.x_mm(i),
+        rep.reachable_deviation_y_mm = design.y_mm(j);
+      const double left = static_cast<double>(env.at(i, j)) - design.at(i, j);
+      if (left > opt.unreached_tol_mm) ++unreached;
+      if (left > rep.unreached_mm)
+        rep.unreached_mm = left, rep.unreached_x_mm = design.x_mm(i), rep.unreached_y_mm = design.y_mm(j);
     }
+  rep.reachable_deviation_mm = n && opt.reach_analysis ? worst_over_env : 0;
+  rep.unreached_area_mm2 = static_cast<double>(unreached) * p * p;
   rep.max_deviation_mm = n ? worst_left : 0;
   rep.rms_deviation_mm = n ? std::sqrt(sum2 / n) : 0;
   rep.max_gouge_mm = worst_gouge;

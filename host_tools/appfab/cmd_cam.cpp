@@ -113,29 +113,38 @@ void run_verify(const VerifyArgs& a) {
   const auto rep = cam::verify_toolpath(a.toolpath, machine, tools, design.map, vo);
   const std::string png = a.png.empty() ? a.toolpath + ".verify.png" : a.png;
   cam::write_verify_png(png, rep);
-  nlohmann::json doc = {{"format", "appfab.cam_verify"},
-                        {"version", 1},
-                        {"toolpath", a.toolpath},
-                        {"against", design.source},
-                        {"ok", rep.ok()},
-                        {"moves", rep.moves},
-                        {"cutting_moves", rep.cutting_moves},
-                        {"max_deviation_mm", rep.max_deviation_mm},
-                        {"max_deviation_at_mm", {rep.deviation_x_mm, rep.deviation_y_mm}},
-                        {"max_gouge_at_mm", {rep.gouge_x_mm, rep.gouge_y_mm}},
-                        {"rms_deviation_mm", rep.rms_deviation_mm},
-                        {"max_gouge_mm", rep.max_gouge_mm},
-                        {"max_feed_mm_per_s", rep.max_feed_mm_per_s},
-                        {"max_spindle_rpm", rep.max_spindle_rpm},
-                        {"violation_count", rep.violation_count},
-                        {"violations", rep.violations},
-                        {"png", png}};
+  nlohmann::json doc = {
+      {"format", "appfab.cam_verify"},
+      {"version", 1},
+      {"toolpath", a.toolpath},
+      {"against", design.source},
+      {"ok", rep.ok()},
+      {"moves", rep.moves},
+      {"cutting_moves", rep.cutting_moves},
+      {"max_deviation_mm", rep.max_deviation_mm},
+      {"max_deviation_at_mm", {rep.deviation_x_mm, rep.deviation_y_mm}},
+      {"max_gouge_at_mm", {rep.gouge_x_mm, rep.gouge_y_mm}},
+      {"rms_deviation_mm", rep.rms_deviation_mm},
+      {"max_gouge_mm", rep.max_gouge_mm},
+      {"reachable_deviation_mm", rep.reachable_deviation_mm},
+      {"reachable_deviation_at_mm", {rep.reachable_deviation_x_mm, rep.reachable_deviation_y_mm}},
+      {"unreached_mm", rep.unreached_mm},
+      {"unreached_at_mm", {rep.unreached_x_mm, rep.unreached_y_mm}},
+      {"unreached_area_mm2", rep.unreached_area_mm2},
+      {"max_feed_mm_per_s", rep.max_feed_mm_per_s},
+      {"max_spindle_rpm", rep.max_spindle_rpm},
+      {"violation_count", rep.violation_count},
+      {"violations", rep.violations},
+      {"png", png}};
   if (a.json) {
     print_json(doc);
   } else {
     std::cout << (rep.ok() ? "OK" : "FAILED") << ": " << rep.moves << " moves; machined - design: max "
               << rep.max_deviation_mm << " mm, rms " << rep.rms_deviation_mm << " mm, deepest gouge "
-              << rep.max_gouge_mm << " mm; picture " << png << "\n";
+              << rep.max_gouge_mm << " mm; above the reachable surface: max " << rep.reachable_deviation_mm
+              << " mm; narrower than the tool: " << rep.unreached_area_mm2 << " mm2, up to "
+              << rep.unreached_mm << " mm at (" << rep.unreached_x_mm << ", " << rep.unreached_y_mm
+              << "); picture " << png << "\n";
     for (const auto& v : rep.violations) std::cout << "  violation: " << v << "\n";
   }
   if (!rep.ok())

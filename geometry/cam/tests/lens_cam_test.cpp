@@ -45,15 +45,9 @@ TEST(LensToCam, MilledLensHasNoGougeAndNoEnvelopeViolation) {
   EXPECT_NEAR(coarse.width_mm(), 24, 1e-9);
   EXPECT_NEAR(s.map.width_mm(), (coarse.nx - 1) * coarse.pixel_mm + 0.1, 1e-9);
   const Machine egx = load_machine("roland-egx600");
-  PlanOptions po;
-  po.tool = parse_tool("vbit:30:0.1:2");
-  po.rough = true;
-  po.rough_tool = parse_tool("flat:3");
-  po.stepover_mm = 0.3;
+  PlanOptions po =
+      testing::rough_finish_options("vbit:30:0.1:2", "flat:3", 0.3, 34, setup.max_thickness_mm + 1, 0.01);
   po.stepdown_mm = 2.5;
-  po.stock.x_mm = po.stock.y_mm = 34;
-  po.stock.z_mm = setup.max_thickness_mm + 1;
-  po.output_step_mm = 0.01;
   po.reach_tol_mm = 0.2;  // the micro-facets' concave creases are finer than the V-bit's 0.1 mm tip
   const Plan plan = plan_toolpath(s.map, egx, po);
   write_plan(plan, dir + "/lens.rml", Language::kRml1);

@@ -5,6 +5,11 @@
 set -euo pipefail
 appfab="$1"
 root="$2"
+if [ ! -x "$root/usr/bin/rs274" ]; then
+  echo "SKIPPED: no LinuxCNC rs274 interpreter in $root; get it with scripts/fetch-rs274 (apt-get download"
+  echo "linuxcnc-uspace libboost-python1.74.0, dpkg -x into .cache/rs274; scripts/setup runs it)"
+  exit 77
+fi
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 export LD_LIBRARY_PATH="$root/usr/lib:$root/usr/lib/x86_64-linux-gnu${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"

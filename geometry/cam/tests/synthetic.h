@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <string>
 
+#include "appfab/cam/toolpath.h"
 #include "appfab/io/heightmap.h"
 
 namespace appfab::cam::testing {
@@ -42,6 +43,20 @@ inline HeightMap cap_surface(double w_mm, double p, double z0, double Rs, double
           static_cast<float>(z0 + std::max(0.0, std::sqrt(std::max(0.0, Rs * Rs - r2)) - (Rs - cap_h)));
     }
   return m;
+}
+
+// Roughing with `rough` (a flat end mill), then finishing with `tool`, on a square stock.
+inline PlanOptions rough_finish_options(const std::string& tool, const std::string& rough, double stepover_mm,
+                                        double stock_xy_mm, double stock_z_mm, double output_step_mm) {
+  PlanOptions o;
+  o.tool = parse_tool(tool);
+  o.rough = true;
+  o.rough_tool = parse_tool(rough);
+  o.stepover_mm = stepover_mm;
+  o.stock.x_mm = o.stock.y_mm = stock_xy_mm;
+  o.stock.z_mm = stock_z_mm;
+  o.output_step_mm = output_step_mm;
+  return o;
 }
 
 inline std::string temp_dir(const std::string& name) {

@@ -6,6 +6,9 @@
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
+#include <random>
+#include <sstream>
 
 #include "appfab/cam/post.h"
 #include "appfab/cam/toolpath.h"
@@ -102,11 +105,12 @@ std::string gcode_with_setup(const std::string& body) {
          body;
 }
 
-VerifyReport verify_text(const std::string& text, const std::string& machine = "generic-gcode") {
+VerifyReport verify_text(const std::string& text, const std::string& machine = "generic-gcode",
+                         const std::string& tool = "flat:1") {
   const std::string path = temp_dir("viol") + "/t.nc";
   write_file_atomic(path, text);
   HeightMap design(60, 60, 0.1, 2, 2, 1.0f);  // a flat design at z = 1 in [2, 8]^2
-  return verify_toolpath(path, load_machine(machine), {"flat:1"}, design);
+  return verify_toolpath(path, load_machine(machine), {tool}, design);
 }
 
 bool has(const VerifyReport& r, const std::string& what) {
@@ -137,6 +141,15 @@ TEST(Verify, FlagsEveryKindOfViolation) {
   r = verify_text(gcode_with_setup("S10000 M3\nG0 X5 Y5 Z9\nG0 X900\nM5\nM2\n"));
   EXPECT_TRUE(has(r, "work area"));
   EXPECT_FALSE(r.ok());
+  // A 90-degree V-bit of 2 mm has a 1 mm cone: plunged 1.5 mm into the stock its shank rubs 0.5 mm
+  // (not when plunged 0.9 mm).
+  r = verify_text(gcode_with_setup("S10000 M3\nG0 X5 Y5 Z9\nG1 Z2.5 F60\nG0 Z9\nM5\nM2\n"), "generic-gcode",
+                  "vbit:90:0:2");
+  EXPECT_TRUE(has(r, "material 0.5 mm above the tool's cutting length (1 mm): the shank rubs"))
+      << (r.violations.empty() ? "" : r.violations[0]);
+  r = verify_text(gcode_with_setup("S10000 M3\nG0 X5 Y5 Z9\nG1 Z3.1 F60\nG1 X6 Z3.2\nG0 Z9\nM5\nM2\n"),
+                  "generic-gcode", "vbit:90:0:2");
+  EXPECT_TRUE(r.ok()) << (r.violations.empty() ? "" : r.violations[0]);
   // A clean cut at the design height passes (the tool stays over the stock).
   r = verify_text(gcode_with_setup("S10000 M3\nG0 X5 Y5 Z9\nG1 Z1 F60\nG0 Z9\nM5\nM2\n"));
   EXPECT_TRUE(r.ok()) << (r.violations.empty() ? "" : r.violations[0]);
@@ -164,6 +177,167 @@ TEST(Verify, SweptVolumeIsExactForASlopedMove) {
       }
       EXPECT_NEAR(s.at(i, j), best, 2e-4) << px << "," << py;
     }
+}
+
+// The fast sweep skips blocks and cells by exact bounds; it must give the same stock, bit for bit,
+// as evaluating every cell under the tool.
+void expect_same(const VerifyReport& fast, const VerifyReport& ref) {
+  ASSERT_EQ(fast.machined.nx, ref.machined.nx);
+  ASSERT_EQ(fast.machined.ny, ref.machined.ny);
+  long differ = 0;
+  for (int j = 0; j < ref.machined.ny; ++j)
+    for (int i = 0; i < ref.machined.nx; ++i) differ += fast.machined.at(i, j) != ref.machined.at(i, j);
+  EXPECT_EQ(differ, 0);
+  EXPECT_EQ(fast.max_deviation_mm, ref.max_deviation_mm);
+  EXPECT_EQ(fast.rms_deviation_mm, ref.rms_deviation_mm);
+  EXPECT_EQ(fast.max_gouge_mm, ref.max_gouge_mm);
+  EXPECT_EQ(fast.violations, ref.violations);
+  EXPECT_EQ(fast.violation_count, ref.violation_count);
+}
+
+TEST(Verify, FastSweepEqualsBruteForceOnPlannedJobs) {
+  const HeightMap mesa = mesa_surface(6, 0.05, 1.0, 2.0, 70, 2);
+  const Machine mc = load_machine("roland-egx600");
+  PlanOptions o = testing::rough_finish_options("vbit:30:0.1:2", "flat:1", 0.25, 10, 4, 0.01);
+  o.stepdown_mm = 1.0;
+  o.raster = Raster::kBoth;
+  const std::string path = temp_dir("brute") + "/mesa.rml";
+  write_plan(plan_toolpath(mesa, mc, o), path, Language::kRml1);
+  VerifyOptions brute;
+  brute.brute_force = true;
+  const std::vector<std::string> tools{"flat:1", "vbit:30:0.1:2"};
+  expect_same(verify_toolpath(path, mc, tools, mesa), verify_toolpath(path, mc, tools, mesa, brute));
+
+  const HeightMap dome = cap_surface(6, 0.05, -17.0, 20, 20);
+  o.tool = parse_tool("ball:1");
+  o.rough = false;
+  o.stock.z_mm = 5;
+  o.raster = Raster::kX;
+  o.output_step_mm = 0.001;
+  const std::string gpath = temp_dir("brute") + "/dome.nc";
+  write_plan(plan_toolpath(dome, load_machine("generic-gcode"), o), gpath, Language::kGcode);
+  const Machine gm = load_machine("generic-gcode");
+  expect_same(verify_toolpath(gpath, gm, {"ball:1"}, dome),
+              verify_toolpath(gpath, gm, {"ball:1"}, dome, brute));
+}
+
+TEST(Verify, FastSweepEqualsBruteForceOnRandomMoves) {
+  // Random sloped, diagonal, vertical and rapid moves (some cutting with rapids: violations), for
+  // the three tool shapes, starting from a stock already carved by earlier moves.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> xy(0.5, 9.5), zz(0.2, 4.5), u(0, 1);
+  const HeightMap design(100, 100, 0.1, 0, 0, 0.0f);
+  for (const std::string tool : {"vbit:30:0.1:3", "vbit:90:0:4", "ball:2", "flat:1.5"}) {
+    std::ostringstream body;
+    body << "S10000 M3\nG0 X5 Y5 Z9\n";
+    for (int k = 0; k < 150; ++k) {
+      const double r = u(rng);
+      body.precision(4);
+      if (r < 0.1)
+        body << "G1 Z" << zz(rng) << " F60\n";  // a plunge
+      else if (r < 0.2)
+        body << "G0 X" << xy(rng) << " Y" << xy(rng) << "\n";  // a rapid at the current height
+      else if (r < 0.4)
+        body << "G1 X" << xy(rng) << " F60\n";  // along X at the current height
+      else
+        body << "G1 X" << xy(rng) << " Y" << xy(rng) << " Z" << zz(rng) << " F60\n";
+    }
+    body << "G0 Z9\nM5\nM2\n";
+    const std::string path = temp_dir("brute_rand") + "/r.nc";
+    write_file_atomic(path, gcode_with_setup(body.str()));
+    const Machine gm = load_machine("generic-gcode");
+    VerifyOptions brute;
+    brute.brute_force = true;
+    SCOPED_TRACE(tool);
+    const auto fast = verify_toolpath(path, gm, {tool}, design);
+    EXPECT_FALSE(fast.ok());  // some rapids cut
+    expect_same(fast, verify_toolpath(path, gm, {tool}, design, brute));
+  }
+}
+
+// The opening by brute force: every tip over every sample within the radius, no early stop.
+HeightMap brute_opening(const HeightMap& d, const VerifierTool& t) {
+  const int K = static_cast<int>(std::floor(t.radius_mm / d.pixel_mm + 1e-9));
+  const float floor_z = d.z_range().first;
+  auto D = [&](int i, int j) { return i < 0 || j < 0 || i >= d.nx || j >= d.ny ? floor_z : d.at(i, j); };
+  auto h = [&](int di, int dj) {
+    const double r = std::hypot(di * d.pixel_mm, dj * d.pixel_mm);
+    return r <= t.radius_mm ? static_cast<float>(t.height_at(r)) : std::numeric_limits<float>::quiet_NaN();
+  };
+  const int W = d.nx + 2 * K, H = d.ny + 2 * K;
+  std::vector<float> tip(static_cast<std::size_t>(W) * H, -std::numeric_limits<float>::infinity());
+  for (int tj = -K; tj < d.ny + K; ++tj)
+    for (int ti = -K; ti < d.nx + K; ++ti)
+      for (int dj = -K; dj <= K; ++dj)
+        for (int di = -K; di <= K; ++di) {
+          const float k = h(di, dj);
+          if (k == k) {
+            float& v = tip[static_cast<std::size_t>(tj + K) * W + ti + K];
+            v = std::max(v, D(ti + di, tj + dj) - k);
+          }
+        }
+  HeightMap env = d;
+  for (int j = 0; j < d.ny; ++j)
+    for (int i = 0; i < d.nx; ++i) {
+      float best = std::numeric_limits<float>::infinity();
+      for (int dj = -K; dj <= K; ++dj)
+        for (int di = -K; di <= K; ++di) {
+          const float k = h(di, dj);
+          if (k == k) best = std::min(best, tip[static_cast<std::size_t>(j + K + dj) * W + i + K + di] + k);
+        }
+      env.at(i, j) = best;
+    }
+  return env;
+}
+
+TEST(Verify, ReachableSurfaceEqualsBruteForceAndFindsNarrowSlots) {
+  // A mesa with 70-degree walls, a slot 0.2 mm wide and 1 mm deep across its plateau, and a pit.
+  HeightMap m = mesa_surface(4, 0.05, 1.0, 2.0, 70, 2);
+  for (int j = 0; j < m.ny; ++j)
+    for (int i = 36; i < 40; ++i) m.at(i, j) -= 1.0f;  // x in [1.8, 2.0]
+  m.at(20, 20) += 0.7f;                                // a spike
+  for (const std::string spec : {"vbit:30:0.1:1", "vbit:90:0:1.2", "ball:0.6", "flat:0.5"}) {
+    SCOPED_TRACE(spec);
+    const VerifierTool t = verifier_tool(spec);
+    const HeightMap env = reachable_surface(m, t), ref = brute_opening(m, t);
+    long differ = 0, below = 0;
+    for (std::size_t k = 0; k < env.z_mm.size(); ++k)
+      differ += env.z_mm[k] != ref.z_mm[k], below += env.z_mm[k] < m.z_mm[k] - 1e-5f;
+    EXPECT_EQ(differ, 0);
+    EXPECT_EQ(below, 0);  // an opening never goes below the design (but for float rounding)
+  }
+  // The 90-degree V-bit (cone slope 1, sharp tip) gets 0.1 mm into the 0.2 mm slot at best; the
+  // sampled slot's wall samples stand 0.075 mm from its centre samples.
+  const HeightMap env = reachable_surface(m, verifier_tool("vbit:90:0:1.2"));
+  const double left = env.at(37, 40) - m.at(37, 40);
+  EXPECT_GT(left, 0.85);
+  EXPECT_LT(left, 0.95);
+}
+
+TEST(Verify, NoGougeWhereTheToolDropsOffACliffAtTheMapEdge) {
+  // A block 5 mm above its floor (outside the map the design is its lowest level, here one corner
+  // sample), taller than the 30-degree V-bit's cone (0.95 mm x 3.73 = 3.5 mm): past the edge the
+  // tip height falls by 5 mm between two neighbouring toolpoints, and a straight move between them
+  // would let the cone's rim cut into the edge. Found by the verifier on the full-size lens.
+  HeightMap m = flat_surface(4, 0.05, 6.0f);
+  m.at(0, 0) = 1.0f;
+  for (const Language lang : {Language::kGcode, Language::kRml1}) {
+    const bool rml = lang == Language::kRml1;
+    const Machine mc = load_machine(rml ? "roland-egx600" : "generic-gcode");
+    PlanOptions o = testing::rough_finish_options("vbit:30:0.1:2", "flat:1", 0.3, 10, 7, rml ? 0.01 : 0.001);
+    o.reach_tol_mm = 10;  // the corner sample is a pit no tool gets into
+    const std::string path = temp_dir("cliff") + (rml ? "/cliff.rml" : "/cliff.nc");
+    write_plan(plan_toolpath(m, mc, o), path, lang);
+    VerifyOptions vo;
+    vo.max_violations_listed = 100000;
+    const auto rep = verify_toolpath(path, mc, {"flat:1", "vbit:30:0.1:2"}, m, vo);
+    EXPECT_LT(rep.max_gouge_mm, 0.01) << path << " at " << rep.gouge_x_mm << ", " << rep.gouge_y_mm;
+    // The raster roughing leaves ledges along walls parallel to its rows (up to a roughing step-over
+    // wide) that stand taller than the V-bit's cone next to the 5 mm wall: the verifier reports the
+    // shank rubbing there (an open planner limitation); nothing else may be wrong.
+    for (const auto& v : rep.violations) EXPECT_NE(v.find("the shank rubs"), std::string::npos) << v;
+    EXPECT_EQ(rep.violation_count, static_cast<long>(rep.violations.size()));
+  }
 }
 
 TEST(Verify, RejectsMalformedFiles) {

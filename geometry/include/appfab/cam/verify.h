@@ -6,12 +6,17 @@
 //   ';'), its own tool geometry, and its own material-removal simulation on a height-map (dexel)
 //   stock at the design's pixel size: every move sweeps the real tool shape along its segment and
 //   each stock cell keeps the lowest tool-surface height over it (the minimum over the segment is
-//   found exactly: the tool surface height over a cell is convex along a linear move).
+//   found exactly: the tool surface height over a cell is convex along a linear move). A move only
+//   evaluates the cells its tool can reach: the stock keeps the maxima of its 8 x 8 and 64 x 64 cell
+//   blocks, and a block or cell is skipped when the lowest the tool surface can come there (the
+//   move's lowest tip height plus the tool's profile at the XY distance to the segment) is above its
+//   stock; the result equals evaluating every cell under the tool (options.brute_force).
 //   It reports, over the design footprint, the machined surface minus the design: max (material
 //   left), RMS, and the deepest gouge (below the design); and lists violations: a gouge deeper than
 //   gouge_tol_mm, a move outside the machine's work area or Z travel, a cutting move whose tool
 //   leaves the stock footprint or goes below the stock bottom, a rapid move that cuts material
-//   (more than rapid_tol_mm), a cutting move with the spindle off, feeds or spindle speed outside
+//   (more than rapid_tol_mm), material met above a V-bit's cone (its shank rubs; more than
+//   rapid_tol_mm), a cutting move with the spindle off, feeds or spindle speed outside
 //   the machine's limits. ok == violations.empty().
 //   The stock and origin come from the file's "(appfab-setup ...)" header (G-code) or the summary
 //   written beside it (<file>.json, RML-1 and G-code).
@@ -20,6 +25,7 @@
 //   no setup is available.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -46,6 +52,12 @@ struct VerifyOptions {
   double gouge_tol_mm = 0.01;
   double rapid_tol_mm = 0.001;
   int max_violations_listed = 20;
+  // Evaluate every stock cell within the tool's radius of every move (the slow reference the tests
+  // compare the fast, exact skipping against; the results are identical).
+  bool brute_force = false;
+  // Compare the machined surface also with reachable_surface(design, last tool).
+  bool reach_analysis = true;
+  double unreached_tol_mm = 0.01;  // material left where the tool cannot reach, counted as area
 };
 
 struct VerifyReport {
@@ -55,6 +67,12 @@ struct VerifyReport {
   double max_gouge_mm = 0;  // max (design - machined), >= 0
   double gouge_x_mm = 0, gouge_y_mm = 0;
   double deviation_x_mm = 0, deviation_y_mm = 0;  // where max_deviation_mm is
+  // Against the best surface the last operation's tool can leave (reachable_surface): max (machined
+  // - reachable), the cusps the step-over leaves, which the scallop formula predicts; and where the
+  // design is narrower than the tool (reachable - design > 0), the largest such residual, where it
+  // is, and the area over unreached_tol_mm. Neither is a gouge; both 0 without reach_analysis.
+  double reachable_deviation_mm = 0, reachable_deviation_x_mm = 0, reachable_deviation_y_mm = 0;
+  double unreached_mm = 0, unreached_x_mm = 0, unreached_y_mm = 0, unreached_area_mm2 = 0;
   double max_feed_mm_per_s = 0, max_spindle_rpm = 0;
   Bounds bounds_mm;  // file frame
   std::vector<std::string> violations;
@@ -67,9 +85,22 @@ struct VerifyReport {
 struct VerifierTool {
   int kind = 0;                                             // 0 flat, 1 ball, 2 vbit
   double radius_mm = 0, tip_radius_mm = 0, cone_slope = 0;  // cone_slope = 1 / tan(a/2)
+  // Above the tip, the cutting edges end here and the shank (of the same diameter) begins: a V-bit's
+  // cone length; unknown (infinite) for ball and flat end mills (the tool data give no flute length).
+  double cutting_length_mm = std::numeric_limits<double>::infinity();
   double height_at(double r_mm) const;
+  // The largest distance from the axis at which the tool surface is less than dz_mm above its tip
+  // (its radius where it is everywhere lower); -1 for dz_mm <= 0.
+  double reach_mm(double dz_mm) const;
 };
 VerifierTool verifier_tool(const std::string& spec);
+
+// The best surface a tool can leave on the design (the design's morphological opening by the tool
+// shape, same grid): the drop-cutter tip height at every sample (and a tool radius around the map,
+// where the design is its lowest level), tip(t) = max_q design(q) - h(|q - t|), then
+// env(c) = min_t tip(t) + h(|c - t|) over tips within the tool radius. env >= design; env - design
+// is the material no toolpath with this tool can remove (features narrower than the tool).
+HeightMap reachable_surface(const HeightMap& design, const VerifierTool& tool);
 
 // tool_specs: one spec per operation, in order; operation k starts with the (k+1)-th spindle
 // start (M3 / !MC1) and the last spec also serves any later operation.
