@@ -469,8 +469,9 @@ Plan plan_toolpath(const HeightMap& design_in, const Machine& machine, const Pla
     const double Rr = rt.radius_mm();
     // Clear everything the finishing tool reaches (its centres go R beyond the map, its radius R
     // further, and a sample more), within the stock less the clamping band: a V-bit meeting uncut
-    // stock there would bury its shank.
-    const double ext = std::max(Rr, 2 * tool.radius_mm() - Rr + p);
+    // stock there would bury its shank. The outermost rows stand off the map by more than the
+    // allowance-offset tool's radius, so that they go down to the floor.
+    const double ext = std::max({Rr, 2 * tool.radius_mm() - Rr + p, Rr + opt.allowance_mm + p});
     const double mx = sx0 + opt.stock.clamp_margin_mm + Rr, my = sy0 + opt.stock.clamp_margin_mm + Rr;
     const double Mx = sx0 + opt.stock.x_mm - opt.stock.clamp_margin_mm - Rr;
     const double My = sy0 + opt.stock.y_mm - opt.stock.clamp_margin_mm - Rr;
