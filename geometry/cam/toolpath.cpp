@@ -177,7 +177,8 @@ double chord_gouge(const std::vector<Move>& all, const std::vector<Move>& kept) 
     const Move& b = kept[k + 1];
     const double dx = b.x_mm - a.x_mm, dy = b.y_mm - a.y_mm;
     const double len2 = dx * dx + dy * dy;
-    while (s < all.size() && !(all[s].x_mm == b.x_mm && all[s].y_mm == b.y_mm)) {
+    // kept is a subsequence of all: b is found by its position (a step has two points at one XY).
+    while (s < all.size() && !(all[s].x_mm == b.x_mm && all[s].y_mm == b.y_mm && all[s].z_mm == b.z_mm)) {
       const Move& p = all[s];
       const double t =
           len2 > 0 ? std::clamp(((p.x_mm - a.x_mm) * dx + (p.y_mm - a.y_mm) * dy) / len2, 0.0, 1.0) : 0;
