@@ -4,7 +4,7 @@ appfab_add_library(calibration
 
 appfab_add_test(calibration_tests
   SOURCES tests/calibration_test.cpp tests/virtual_instrument_test.cpp
-  LIBS appfab::calibration)
+  LIBS appfab::calibration appfab_test_support)
 if(TARGET calibration_tests)
   add_dependencies(calibration_tests appfab_fw_sim)  # the virtual instrument runs the sim firmware
 endif()

@@ -4,4 +4,4 @@ appfab_add_library(camera
 
 appfab_add_test(camera_tests
   SOURCES tests/device_geometry_test.cpp tests/virtual_camera_test.cpp tests/v4l2_test.cpp
-  LIBS appfab::camera)
+  LIBS appfab::camera appfab_test_support)

@@ -6,4 +6,4 @@ appfab_add_library(io
 appfab_add_test(io_tests
   SOURCES tests/png_test.cpp tests/plot_test.cpp tests/atomic_file_test.cpp tests/exr_test.cpp
           tests/measurement_test.cpp
-  LIBS appfab::io)
+  LIBS appfab::io appfab_test_support)

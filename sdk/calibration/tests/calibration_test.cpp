@@ -10,20 +10,15 @@
 #include "appfab/core/error.h"
 #include "appfab/io/atomic_file.h"
 
+#include "error_of.h"
+
 namespace appfab::calibration {
 namespace {
 
 using camera::DeviceGeometry;
 using capture::HdrImage;
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using appfab::testing::error_of;
 
 HdrImage hdr_from(const DeviceGeometry& g, const std::function<double(int, int)>& rate,
                   double rel_sigma = 0.01) {

@@ -16,18 +16,13 @@
 #include "appfab/io/exr.h"
 #include "appfab/io/png.h"
 
+#include "error_of.h"
+
 namespace appfab::calibration {
 namespace {
 namespace fs = std::filesystem;
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using appfab::testing::error_of;
 
 // The reference bench at half resolution (0.1 mm pixels), to keep the suite fast under ASan.
 camera::DeviceGeometry small_geometry() { return camera::testing::half_resolution_geometry(); }

@@ -5,17 +5,12 @@
 #include "appfab/camera/camera.h"
 #include "appfab/core/error.h"
 
+#include "error_of.h"
+
 namespace appfab::camera {
 namespace {
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using appfab::testing::error_of;
 
 TEST(DeviceGeometry, DefaultLoadsAndPlacesTheFibreCentre0p9mmBeforeTheFirstVisibleLocation) {
   const DeviceGeometry g = default_device_geometry();

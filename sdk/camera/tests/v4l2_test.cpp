@@ -10,17 +10,12 @@
 
 #include "appfab/core/error.h"
 
+#include "error_of.h"
+
 namespace appfab::camera {
 namespace {
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using appfab::testing::error_of;
 
 TEST(V4l2, UnpacksLittleEndianWordsWithRowPadding) {
   // 3x2 Y12 with 8 bytes per line (2 bytes of padding): values 0x0abc, 0x0fff, 1, / 2, 3, 4095.

@@ -10,6 +10,8 @@
 #include "appfab/core/error.h"
 #include "appfab/io/atomic_file.h"
 
+#include "error_of.h"
+
 namespace appfab {
 namespace {
 
@@ -44,14 +46,7 @@ Measurement sample_measurement() {
   return m;
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using appfab::testing::error_of;
 
 TEST(Measurement, RoundTripsThroughAFileExactly) {
   const auto dir = temp_dir("rt");
