@@ -29,6 +29,7 @@ double DropCutter::tip_at(double x_mm, double y_mm) const {
   const int i_hi = static_cast<int>(std::ceil((x_mm + R - map_.origin_x_mm) / p - 0.5)) + 1;
   const int j_lo = static_cast<int>(std::floor((y_mm - R - map_.origin_y_mm) / p - 0.5)) - 1;
   const int j_hi = static_cast<int>(std::ceil((y_mm + R - map_.origin_y_mm) / p - 0.5)) + 1;
+  const Profile profile = tool_.profile();
   // Samples outside the map are the padding: flat at the floor level.
   double best = -std::numeric_limits<double>::infinity();
   for (int j = j_lo; j <= j_hi; ++j) {
@@ -39,7 +40,7 @@ double DropCutter::tip_at(double x_mm, double y_mm) const {
       if (r2 > R * R) continue;
       const bool in = i >= 0 && j >= 0 && i < map_.nx && j < map_.ny;
       const double z = in ? static_cast<double>(map_.at(i, j)) : floor_;
-      best = std::max(best, z - tool_.profile_mm(std::sqrt(r2)));
+      best = std::max(best, z - profile(std::sqrt(r2)));
     }
   }
   if (!std::isfinite(best)) best = floor_;  // a tool thinner than the sample spacing, between samples

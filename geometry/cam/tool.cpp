@@ -56,23 +56,21 @@ nlohmann::json tool_defaults(const std::string& kind) {
 
 }  // namespace
 
-double Tool::profile_mm(double r_mm) const {
-  const double r = std::clamp(r_mm, 0.0, radius_mm());
+Profile Tool::profile() const {
+  return {kind, radius_mm(), 0.5 * tip_flat_mm, std::tan(0.5 * included_angle_deg * std::numbers::pi / 180.0)};
+}
+
+double Profile::operator()(double r_mm) const {
+  const double r = std::clamp(r_mm, 0.0, radius_mm);
   switch (kind) {
     case ToolKind::kFlat: return 0.0;
-    case ToolKind::kBall: {
-      const double R = radius_mm();
-      return R - std::sqrt(std::max(0.0, R * R - r * r));
-    }
-    case ToolKind::kVBit: {
-      const double f = 0.5 * tip_flat_mm;
-      if (r <= f) return 0.0;
-      const double half = 0.5 * included_angle_deg * std::numbers::pi / 180.0;
-      return (r - f) / std::tan(half);
-    }
+    case ToolKind::kBall: return radius_mm - std::sqrt(std::max(0.0, radius_mm * radius_mm - r * r));
+    case ToolKind::kVBit: return r <= flat_radius_mm ? 0.0 : (r - flat_radius_mm) / tan_half_angle;
   }
   return 0.0;
 }
+
+double Tool::profile_mm(double r_mm) const { return profile()(r_mm); }
 
 double Tool::scallop_height_mm(double stepover_mm) const {
   require(stepover_mm > 0, "stepover_mm", stepover_mm, "must be > 0");

@@ -25,6 +25,14 @@ namespace appfab::cam {
 
 enum class ToolKind { kFlat, kBall, kVBit };
 
+// A tool's profile with its constants worked out once (the drop-cutter evaluates it for every
+// sample under the tool): the same values as Tool::profile_mm.
+struct Profile {
+  ToolKind kind = ToolKind::kFlat;
+  double radius_mm = 0, flat_radius_mm = 0, tan_half_angle = 1;
+  double operator()(double r_mm) const;
+};
+
 struct Tool {
   ToolKind kind = ToolKind::kFlat;
   double diameter_mm = 3.0;          // cutting diameter (V-bit: at the top of the cone)
@@ -36,6 +44,7 @@ struct Tool {
 
   double radius_mm() const { return 0.5 * diameter_mm; }
   double profile_mm(double r_mm) const;  // see contract; r is clamped to [0, radius]
+  Profile profile() const;
   // The height of the cutting part (where the tool reaches its full diameter).
   double cutting_length_mm() const { return profile_mm(radius_mm()); }
   double scallop_height_mm(double stepover_mm) const;
