@@ -442,6 +442,7 @@ double lowest_tip_within(double r, double ax, double ay, double az, double bx, d
 struct SweepResult {
   double depth_mm = 0;  // deepest cut
   double rub_mm = 0;    // deepest material met above the cutting length (the shank's part)
+  double rub_x_mm = 0, rub_y_mm = 0;  // where (the design's frame)
 };
 
 SweepResult sweep(DexelStock& st, const HeightMap& grid, const VerifierTool& tool, double ax, double ay,
@@ -464,11 +465,16 @@ SweepResult sweep(DexelStock& st, const HeightMap& grid, const VerifierTool& too
     const double h = swept_min(tool, ax, ay, az, bx, by, bz, grid.x_mm(i), grid.y_mm(j));
     if (h < s) {
       res.depth_mm = std::max(res.depth_mm, s - h);
-      if (s - zlow > tool.cutting_length_mm)  // maybe above the cutting edges: look exactly
-        res.rub_mm = std::max(
-            res.rub_mm,
+      if (s - zlow > tool.cutting_length_mm) {  // maybe above the cutting edges: look exactly
+        const double rub =
             s - lowest_tip_within(tool.radius_mm, ax, ay, az, bx, by, bz, grid.x_mm(i), grid.y_mm(j)) -
-                tool.cutting_length_mm);
+            tool.cutting_length_mm;
+        // Ties go to the lowest (y, x): the same cell whatever order the cells are visited in.
+        const double x = grid.x_mm(i), y = grid.y_mm(j);
+        if (rub > res.rub_mm ||
+            (rub == res.rub_mm && rub > 0 && (y < res.rub_y_mm || (y == res.rub_y_mm && x < res.rub_x_mm))))
+          res.rub_mm = rub, res.rub_x_mm = x, res.rub_y_mm = y;
+      }
       s = static_cast<float>(h);
       st.lowered(i, j);
     }
@@ -736,7 +742,8 @@ VerifyReport verify_toolpath(const std::string& path, const Machine& machine,
     const double worst_rapid = m.rapid ? depth : 0;
     if (cut.rub_mm > opt.rapid_tol_mm)
       violation(at + ": material " + num(cut.rub_mm) + " mm above the tool's cutting length (" +
-                num(tool.cutting_length_mm) + " mm): the shank rubs");
+                num(tool.cutting_length_mm) + " mm) at x " + num(cut.rub_x_mm) + ", y " + num(cut.rub_y_mm) +
+                " (model frame): the shank rubs");
     const bool cut_without_spindle = !m.rapid && !m.spindle_on && depth > opt.rapid_tol_mm;
     if (worst_rapid > opt.rapid_tol_mm)
       violation(at + ": a rapid move cuts " + num(worst_rapid) + " mm of material");

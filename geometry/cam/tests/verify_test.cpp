@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <limits>
 #include <random>
@@ -145,7 +146,7 @@ TEST(Verify, FlagsEveryKindOfViolation) {
   // (not when plunged 0.9 mm).
   r = verify_text(gcode_with_setup("S10000 M3\nG0 X5 Y5 Z9\nG1 Z2.5 F60\nG0 Z9\nM5\nM2\n"), "generic-gcode",
                   "vbit:90:0:2");
-  EXPECT_TRUE(has(r, "material 0.5 mm above the tool's cutting length (1 mm): the shank rubs"))
+  EXPECT_TRUE(has(r, "material 0.5 mm above the tool's cutting length (1 mm) at x "))
       << (r.violations.empty() ? "" : r.violations[0]);
   r = verify_text(gcode_with_setup("S10000 M3\nG0 X5 Y5 Z9\nG1 Z3.1 F60\nG1 X6 Z3.2\nG0 Z9\nM5\nM2\n"),
                   "generic-gcode", "vbit:90:0:2");
@@ -332,10 +333,26 @@ TEST(Verify, NoGougeWhereTheToolDropsOffACliffAtTheMapEdge) {
     vo.max_violations_listed = 100000;
     const auto rep = verify_toolpath(path, mc, {"flat:1", "vbit:30:0.1:2"}, m, vo);
     EXPECT_LT(rep.max_gouge_mm, 0.01) << path << " at " << rep.gouge_x_mm << ", " << rep.gouge_y_mm;
-    // The raster roughing leaves ledges along walls parallel to its rows (up to a roughing step-over
-    // wide) that stand taller than the V-bit's cone next to the 5 mm wall: the verifier reports the
-    // shank rubbing there (an open planner limitation); nothing else may be wrong.
-    for (const auto& v : rep.violations) EXPECT_NE(v.find("the shank rubs"), std::string::npos) << v;
+    // The roughing leaves stock beside the wall (its allowance, the allowance-offset flat end's, and
+    // ledges along the walls parallel to its rows, up to its 0.4 mm step-over wide), up to 5.3 mm
+    // tall, which a V-bit whose tip has dropped to the floor past the wall meets above its 3.5 mm
+    // cone; and the allowance on the wall's rim, which the cone's rim touches. The verifier reports
+    // the shank rubbing there, with where: on the rim samples or at most allowance + step-over
+    // outside, by at most the stock's top (block + allowance) less the floor and the cone (an open
+    // planner limitation: no pass clears that stock from the top down); nothing else may be wrong.
+    const double cone = parse_tool("vbit:30:0.1:2").cutting_length_mm();
+    for (const auto& v : rep.violations) {
+      double rub = 0, x = 0, y = 0;
+      ASSERT_EQ(std::sscanf(v.c_str(), "line %*d: material %lf mm above the tool's cutting length (%*f mm) at x %lf, y %lf",
+                            &rub, &x, &y),
+                3)
+          << v;
+      EXPECT_NE(v.find("the shank rubs"), std::string::npos) << v;
+      const double out = std::max({-x, x - 4.0, -y, y - 4.0});  // distance outside the block (map)
+      EXPECT_GT(out, -0.05) << v;  // the rim samples stand 0.025 mm inside
+      EXPECT_LT(out, o.allowance_mm + 0.4 + 0.05) << v;
+      EXPECT_LT(rub, 6.0 + o.allowance_mm - 1.0 - cone + 1e-3) << v;
+    }
     EXPECT_EQ(rep.violation_count, static_cast<long>(rep.violations.size()));
   }
 }
