@@ -4,7 +4,7 @@ appfab_add_library(capture
 
 appfab_add_test(capture_tests
   SOURCES tests/hdr_test.cpp tests/session_test.cpp tests/firmware_capture_test.cpp
-  LIBS appfab::capture)
+  LIBS appfab::capture appfab_test_support)
 if(TARGET capture_tests)
   add_dependencies(capture_tests appfab_fw_sim)  # firmware captures run the sim firmware
 endif()

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "run_command.h"
+#include "temp_dir.h"
 
 namespace appfab::testing {
 namespace {
@@ -23,15 +24,7 @@ const std::string& appfab() {
   return path;
 }
 
-struct TempDir {
-  fs::path path;
-  TempDir() : path(fs::temp_directory_path() / ("appfab_capture_cli_" + std::to_string(::getpid()))) {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-  std::string operator/(const std::string& s) const { return (path / s).string(); }
-};
+using appfab::testing::TempDir;
 
 std::size_t records(const std::string& session) {
   std::size_t n = 0;
@@ -81,7 +74,7 @@ void expect_resume_completes(std::vector<std::string> args, std::size_t total, s
 }
 
 TEST(CaptureCli, KilledCaptureIsDetectedAndResumedThenCalibrated) {
-  TempDir tmp;
+  TempDir tmp("appfab_capture_cli");
   // A gray-target plan with many short frames, so that the kill lands mid-run.
   nlohmann::json plan = {
       {"format", "appfab.capture_plan"}, {"version", 1}, {"steps", nlohmann::json::array()}};
@@ -121,7 +114,7 @@ TEST(CaptureCli, KilledCaptureIsDetectedAndResumedThenCalibrated) {
 }
 
 TEST(CaptureCli, MeasureErrorsNameTheProblem) {
-  TempDir tmp;
+  TempDir tmp("appfab_capture_cli");
   auto r = run_command({appfab(), "measure", "--virtual", "--sample", tmp / "none.json", "--thickness-mm",
                         "10", "--out", tmp / "M.json"});
   EXPECT_EQ(r.exit_code, 1);
@@ -162,7 +155,7 @@ std::vector<nlohmann::json> read_events(const std::string& session) {
 // calibrated mean reflectance as the virtual-LED path with the same plan, and the session's
 // exposure events are the firmware's: one per program exposure, LED on over the whole window.
 TEST(CaptureCli, SimFirmwareCaptureMatchesVirtualLedPath) {
-  TempDir tmp;
+  TempDir tmp("appfab_capture_cli");
   nlohmann::json prog = {
       {"format", "appfab.program"}, {"version", 1},         {"id", 77},
       {"lead_in_us", 2000},         {"step_gap_us", 30000}, {"steps", nlohmann::json::array()}};
@@ -299,7 +292,7 @@ void expect_same_as_reference(const TempDir& tmp, const std::string& session,
 }
 
 TEST(CaptureCli, KilledSimFirmwareCaptureResumesToTheUninterruptedResult) {
-  TempDir tmp;
+  TempDir tmp("appfab_capture_cli");
   const std::string program = write_long_program(tmp);
   nlohmann::json ref_bands;
   const auto ref = reference_run(tmp, program, &ref_bands);
@@ -320,7 +313,7 @@ TEST(CaptureCli, KilledSimFirmwareCaptureResumesToTheUninterruptedResult) {
 // The instrument loses power when step 2's LED lights (appfab_fw_sim --unplug-at-step 2): the
 // capture fails naming that step, keeps what it stored, and resumes on the re-plugged instrument.
 TEST(CaptureCli, UnpluggedSimFirmwareIsNamedAndTheSessionResumes) {
-  TempDir tmp;
+  TempDir tmp("appfab_capture_cli");
   const std::string program = write_long_program(tmp);
   nlohmann::json ref_bands;
   const auto ref = reference_run(tmp, program, &ref_bands);

@@ -17,6 +17,7 @@
 #include "appfab/io/png.h"
 
 #include "error_of.h"
+#include "temp_dir.h"
 
 namespace appfab::calibration {
 namespace {
@@ -36,16 +37,7 @@ VirtualSample sample(double albedo, double sigma_t, const std::string& model = "
   return s;
 }
 
-struct TempDir {
-  fs::path path;
-  explicit TempDir(const std::string& tag)
-      : path(fs::temp_directory_path() / ("appfab_vi_" + tag + "_" + std::to_string(::getpid()))) {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-  std::string str() const { return path.string(); }
-};
+using appfab::testing::TempDir;
 
 VirtualRunOptions options(const TempDir& dir, double thickness_mm) {
   VirtualRunOptions o;
@@ -79,7 +71,7 @@ TEST(VirtualInstrument, CalibratedRhoAndProfileMatchWhatWasRenderedAcrossTheRang
     double albedo, sigma_t, d;
   };
   for (const Case c : {Case{0.9, 1.0, 40.0}, Case{0.99, 30.0, 10.0}, Case{0.9999, 2000.0, 2.0}}) {
-    TempDir dir("range");
+    TempDir dir("appfab_vi_range");
     const auto r = run_virtual_instrument(sample(c.albedo, c.sigma_t), options(dir, c.d));
     expect_matches_truth(r, "albedo " + std::to_string(c.albedo) + " sigma_t " + std::to_string(c.sigma_t));
     EXPECT_NO_THROW(r.result.measurement.validate());
@@ -141,7 +133,7 @@ void expect_firmware_ran_the_program(const std::string& dir, std::uint32_t progr
 }
 
 TEST(VirtualInstrument, EveryRunIsASimFirmwareCaptureOfItsProgram) {
-  TempDir dir("fw");
+  TempDir dir("appfab_vi_fw");
   auto o = options(dir, 10.0);
   o.profile_exposures_us = {2000, 64000};
   const auto r = run_virtual_instrument(sample(0.99, 10.0), o);
@@ -160,13 +152,13 @@ TEST(VirtualInstrument, EveryRunIsASimFirmwareCaptureOfItsProgram) {
 }
 
 TEST(VirtualInstrument, MonteCarloRenderedSampleGoesThroughTheSameChain) {
-  TempDir dir("mc");
+  TempDir dir("appfab_vi_mc");
   const auto r = run_virtual_instrument(sample(0.99, 5.0, "mc"), options(dir, 10.0));
   expect_matches_truth(r, "mc");
 }
 
 TEST(VirtualInstrument, LedDriftIsCorrectedByThePatchesAndOnlyByThem) {
-  TempDir dir("drift");
+  TempDir dir("appfab_vi_drift");
   auto o = options(dir, 10.0);
   o.drift_amplitude = 0.1;
   o.profile_exposures_us = {2000, 64000};
@@ -182,7 +174,7 @@ TEST(VirtualInstrument, LedDriftIsCorrectedByThePatchesAndOnlyByThem) {
 }
 
 TEST(VirtualInstrument, BadInputsGetClearErrors) {
-  TempDir dir("bad");
+  TempDir dir("appfab_vi_bad");
   auto o = options(dir, 10.0);
   o.profile_exposures_us = {2000, 64000};
   const auto r = run_virtual_instrument(sample(0.99, 10.0), o);
@@ -201,7 +193,7 @@ TEST(VirtualInstrument, BadInputsGetClearErrors) {
             std::string::npos);
   // A saturated patch: a gray target so bright that the patches clip in every exposure.
   {
-    TempDir d2("sat");
+    TempDir d2("appfab_vi_sat");
     auto so = options(d2, 10.0);
     so.white_rate_dn_per_s = 1e9;
     const std::string e = error_of([&] { run_virtual_instrument(sample(0.99, 10.0), so); });

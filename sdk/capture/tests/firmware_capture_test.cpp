@@ -16,20 +16,13 @@
 #include "appfab/camera/virtual_camera.h"
 #include "appfab/core/error.h"
 #include "appfab/io/atomic_file.h"
+#include "temp_dir.h"
 
 namespace appfab::capture {
 namespace {
 namespace fs = std::filesystem;
 
-struct TempDir {
-  fs::path path;
-  TempDir() : path(fs::temp_directory_path() / ("appfab_fwcap_" + std::to_string(::getpid()))) {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-  std::string operator/(const std::string& s) const { return (path / s).string(); }
-};
+using appfab::testing::TempDir;
 
 // appfab_fw_sim listening on `socket` (the instrument plugged in); optionally losing power when
 // the LED of program step `unplug_at_step` lights.
@@ -209,7 +202,7 @@ TEST(FirmwareCapture, ProgramFromPlanAndBack) {
 }
 
 TEST(FirmwareCapture, UnpluggedDeviceInterruptsNamingTheStepAndResumeCompletes) {
-  TempDir tmp;
+  TempDir tmp("appfab_fwcap");
   const auto ref = reference(tmp);
   ASSERT_EQ(ref.size(), 11u);
   const std::string dir = tmp / "s";
@@ -241,7 +234,7 @@ TEST(FirmwareCapture, UnpluggedDeviceInterruptsNamingTheStepAndResumeCompletes) 
 }
 
 TEST(FirmwareCapture, FullDiskInterruptsCleanlyAndResumesOnceThereIsSpace) {
-  TempDir tmp;
+  TempDir tmp("appfab_fwcap");
   const auto ref = reference(tmp);
   // What the capture writes after the session exists: frames, records, events, the program.
   std::uint64_t total = 0;

@@ -13,6 +13,7 @@
 #include "appfab/capture/runner.h"
 #include "appfab/core/error.h"
 #include "appfab/io/atomic_file.h"
+#include "temp_dir.h"
 
 namespace appfab::capture {
 namespace {
@@ -43,15 +44,7 @@ struct Rig {
   }
 };
 
-struct TempDir {
-  fs::path path;
-  TempDir() : path(fs::temp_directory_path() / ("appfab_session_" + std::to_string(::getpid()))) {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-  std::string operator/(const std::string& s) const { return (path / s).string(); }
-};
+using appfab::testing::TempDir;
 
 TEST(CapturePlan, StandardPlanAndJsonRoundTrip) {
   const CapturePlan p = standard_plan(5, {1000, 4000}, {4000, 16000, 64000});
@@ -75,7 +68,7 @@ TEST(CapturePlan, StandardPlanAndJsonRoundTrip) {
 }
 
 TEST(Session, FramesRoundTripBitExactAndReplay) {
-  TempDir tmp;
+  TempDir tmp("appfab_session");
   Rig rig;
   {
     Session s = Session::create(tmp / "s", rig.info());
@@ -112,7 +105,7 @@ TEST(Session, FramesRoundTripBitExactAndReplay) {
 }
 
 TEST(Session, InterruptedSessionIsDetectedCleanedAndResumed) {
-  TempDir tmp;
+  TempDir tmp("appfab_session");
   {
     Rig rig;
     Session s = Session::create(tmp / "s", rig.info());
@@ -161,7 +154,7 @@ TEST(Session, InterruptedSessionIsDetectedCleanedAndResumed) {
 }
 
 TEST(Session, LockHeldByALiveProcessRefusesASecondWriter) {
-  TempDir tmp;
+  TempDir tmp("appfab_session");
   Rig rig;
   Session s = Session::create(tmp / "s", rig.info());
   write_file_atomic(tmp / "s/lock", "1\n");  // pid 1 is always alive
