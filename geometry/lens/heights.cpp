@@ -11,7 +11,7 @@
 
 #include "appfab/core/error.h"
 #include "appfab/core/progress.h"
-#include "parallel.h"
+#include "appfab/core/parallel.h"
 
 namespace appfab::lens {
 
@@ -251,7 +251,7 @@ LensSurface build_microfacet_surface(const LensSetup& setup, const std::vector<F
       progress.advance();
     }
   };
-  detail::run_on_threads(0, worker);
+  run_on_threads(0, worker);
   progress.finish();
   const double shift = setup.base_thickness_mm - surf.min_z();
   for (float& z : surf.z_mm) z = static_cast<float>(z + shift);

@@ -9,7 +9,7 @@
 
 #include "appfab/core/error.h"
 #include "appfab/core/progress.h"
-#include "parallel.h"
+#include "appfab/core/parallel.h"
 
 namespace appfab::lens {
 
@@ -262,7 +262,7 @@ MatchResult match_facets(const LensSetup& setup, const ImageF& source, const Ima
       progress.advance();
     }
   };
-  detail::run_on_threads(options.threads, worker);
+  run_on_threads(options.threads, worker);
   progress.finish();
   result.scores_evaluated = evaluated.load();
   return result;

@@ -11,7 +11,7 @@
 
 #include "appfab/core/error.h"
 #include "appfab/core/progress.h"
-#include "parallel.h"
+#include "appfab/core/parallel.h"
 
 namespace appfab::lens {
 
@@ -97,7 +97,7 @@ SimulateResult simulate_view(const LensSurface& surface, const ImageF& source,
       progress.advance();
     }
   };
-  detail::run_on_threads(options.threads, worker);
+  run_on_threads(options.threads, worker);
   progress.finish();
   result.lost_fraction =
       static_cast<double>(lost.load()) / (static_cast<double>(options.width_px) * options.height_px *

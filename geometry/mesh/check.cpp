@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "appfab/core/error.h"
+#include "appfab/core/parallel.h"
 #include "appfab/mesh/solid.h"
 
 namespace appfab::mesh {
@@ -99,12 +100,7 @@ bool tiled_self_intersection(const Mesh& m, const Solid& solid, const CheckOptio
       if (PMP::does_self_intersect<CGAL::Sequential_tag>(faces, m)) hit = true;
     }
   };
-  int threads = o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency());
-  threads = std::clamp(threads, 1, 64);
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& th : pool) th.join();
+  run_on_threads(o.threads, worker);
   return hit;
 }
 

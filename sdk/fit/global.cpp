@@ -11,7 +11,7 @@
 
 #include "appfab/core/progress.h"
 #include "mix_cost.h"
-#include "parallel.h"
+#include "appfab/core/parallel.h"
 
 namespace appfab::fit {
 namespace {
@@ -153,7 +153,7 @@ PreparedDatabase prepare_database(const ForwardModel& model, const Database& db,
   SingleFitOptions one = options;
   one.threads = 1;  // samples in parallel, the bands of each in turn
   std::mutex progress_mutex;
-  detail::parallel_for(ns, options.threads, [&](std::size_t m) {
+  parallel_for(ns, options.threads, [&](std::size_t m) {
     const auto& s = db.samples[m];
     MaterialFit f = fit_material(model, s.measurement, one);
     std::vector<BandTarget> t;
@@ -204,7 +204,7 @@ PigmentSet fit_global_pigments(const ForwardModel& model, const PreparedDatabase
   for (std::size_t p = 0; p < np; ++p)
     if (db.components[p] == "white") white = static_cast<int>(p);
 
-  detail::parallel_for(nb, o.threads, [&](std::size_t b) {
+  parallel_for(nb, o.threads, [&](std::size_t b) {
     Params x(np, {0.0, 0.0});
     std::vector<double> w(db.num_samples(), 1.0);
     if (o.use_confidence)
@@ -263,7 +263,7 @@ PigmentSet fit_local_pigments(const ForwardModel& model, const PreparedDatabase&
   for (std::size_t m = 0; m < all.size(); ++m) all[m] = m;
   std::vector<int> every;
   for (std::size_t p = 0; p < np; ++p) every.push_back(static_cast<int>(p));
-  detail::parallel_for(nb, o.threads, [&](std::size_t b) {
+  parallel_for(nb, o.threads, [&](std::size_t b) {
     Params x(np);
     for (std::size_t p = 0; p < np; ++p) x[p] = {start.sigma_s_per_mm[p][b], start.sigma_a_per_mm[p][b]};
     std::vector<double> w(db.num_samples());

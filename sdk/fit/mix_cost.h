@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "appfab/fit/forward.h"
-#include "parallel.h"
+#include "appfab/core/parallel.h"
 
 namespace appfab::fit {
 
@@ -46,7 +46,7 @@ inline bool residuals_and_partials(const ForwardModel& model, const BandTarget& 
 
 // All samples of one band in one residual block: parameter block k = {σs, σa} of the k-th component
 // present, conc[m][k] its concentration in sample m (0 where absent). The samples are evaluated in
-// parallel (detail::parallel_for), each writing only its own residual rows, so one evaluation is the
+// parallel (parallel_for, appfab/core/parallel.h), each writing only its own residual rows, so one evaluation is the
 // same whatever the thread count (Ceres sees a single block and sums its cost in one order).
 class BandCost : public ceres::CostFunction {
  public:
@@ -64,7 +64,7 @@ class BandCost : public ceres::CostFunction {
   }
   bool Evaluate(double const* const* params, double* residuals, double** jacobians) const override {
     std::atomic<bool> ok{true};
-    detail::parallel_for(samples_.size(), threads_, [&](std::size_t m) {
+    parallel_for(samples_.size(), threads_, [&](std::size_t m) {
       const Sample& s = samples_[m];
       const int n = s.target->num_residuals(), row0 = offset_[m];
       double ss = 0, sa = 0;
@@ -120,7 +120,7 @@ class RecipeCost : public ceres::CostFunction {
   bool Evaluate(double const* const* params, double* residuals, double** jacobians) const override {
     const double* x = params[0];
     std::atomic<bool> ok{true};
-    detail::parallel_for(bands_.size(), threads_, [&](std::size_t b) {
+    parallel_for(bands_.size(), threads_, [&](std::size_t b) {
       const Band& l = bands_[b];
       const std::size_t m = l.u.size();
       double ss = l.s0, sa = l.a0;

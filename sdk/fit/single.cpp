@@ -7,7 +7,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "parallel.h"
+#include "appfab/core/parallel.h"
 
 namespace appfab::fit {
 namespace {
@@ -133,7 +133,7 @@ MaterialFit fit_material(const ForwardModel& model, const Measurement& m, const 
   out.sample = m.sample;
   out.thickness_mm = m.thickness_mm;
   out.bands.resize(m.bands.size());
-  detail::parallel_for(m.bands.size(), o.threads, [&](std::size_t b) {  // bands are independent
+  parallel_for(m.bands.size(), o.threads, [&](std::size_t b) {  // bands are independent
     BandFit f;
     f.centre_nm = m.bands[b].centre_nm;
     f.range_mm = find_fit_range(m.bands[b], o.range);

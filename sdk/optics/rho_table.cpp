@@ -7,9 +7,9 @@
 #include <cmath>
 #include <cstdio>
 #include <mutex>
-#include <thread>
 
 #include "appfab/core/error.h"
+#include "appfab/core/parallel.h"
 #include "appfab/core/paths.h"
 #include "appfab/core/progress.h"
 #include "appfab/core/version.h"
@@ -146,10 +146,7 @@ RhoTable RhoTable::build(const RhoTableSpec& spec) {
       progress.advance();
     }
   };
-  const int threads = int(std::max(1u, std::thread::hardware_concurrency()));
-  std::vector<std::thread> pool;
-  for (int k = 0; k < threads; ++k) pool.emplace_back(worker);
-  for (auto& th : pool) th.join();
+  run_on_threads(0, worker);  // all cores; rows are handed out by the worker's own counter
   progress.finish();
   t.prepare();
   return t;

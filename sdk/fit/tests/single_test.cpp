@@ -7,7 +7,7 @@
 #include "appfab/core/error.h"
 #include "appfab/fit/pigments.h"
 #include "appfab/fit/synthetic.h"
-#include "../parallel.h"
+#include "appfab/core/parallel.h"
 
 namespace appfab::fit {
 namespace {
@@ -146,15 +146,15 @@ TEST(Single, WeightingRhoFitsTheMonteCarloReflectanceCloser) {
 TEST(Single, ParallelForRunsEveryIndexOnceAndRethrows) {
   for (int threads : {1, 2, 5}) {
     std::vector<int> hits(37, 0);
-    detail::parallel_for(hits.size(), threads, [&](std::size_t i) { hits[i] += 1; });
+    parallel_for(hits.size(), threads, [&](std::size_t i) { hits[i] += 1; });
     for (int h : hits) EXPECT_EQ(h, 1);
-    EXPECT_THROW(detail::parallel_for(10, threads,
+    EXPECT_THROW(parallel_for(10, threads,
                                       [](std::size_t i) {
                                         if (i == 7) throw Error(ErrorCode::kNumerical, "seven");
                                       }),
                  Error);
   }
-  detail::parallel_for(0, 2, [](std::size_t) { FAIL(); });
+  parallel_for(0, 2, [](std::size_t) { FAIL(); });
 }
 
 TEST(Single, BandsInParallelGiveTheSameFit) {
