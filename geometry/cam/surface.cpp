@@ -211,6 +211,34 @@ HeightMap refine_triangulated(const HeightMap& m, int n) {
   return f;
 }
 
+HeightMap crop_surface(const HeightMap& map, double x0, double y0, double x1, double y1) {
+  map.validate();
+  const auto window = [&] {
+    std::ostringstream o;
+    o << "crop window x " << x0 << " to " << x1 << " mm, y " << y0 << " to " << y1 << " mm";
+    return o.str();
+  };
+  if (!(x1 > x0) || !(y1 > y0) || !std::isfinite(x0) || !std::isfinite(x1) || !std::isfinite(y0) ||
+      !std::isfinite(y1))
+    throw Error(ErrorCode::kInvalidArgument, window() + ": must be finite with x1 > x0 and y1 > y0");
+  const double p = map.pixel_mm;
+  const int i0 = std::max(0, static_cast<int>(std::ceil((x0 - map.origin_x_mm) / p - 0.5 - 1e-9)));
+  const int i1 = std::min(map.nx - 1, static_cast<int>(std::floor((x1 - map.origin_x_mm) / p - 0.5 + 1e-9)));
+  const int j0 = std::max(0, static_cast<int>(std::ceil((y0 - map.origin_y_mm) / p - 0.5 - 1e-9)));
+  const int j1 = std::min(map.ny - 1, static_cast<int>(std::floor((y1 - map.origin_y_mm) / p - 0.5 + 1e-9)));
+  if (i0 > i1 || j0 > j1) {
+    std::ostringstream o;
+    o << window() << " holds no sample of the surface (x " << map.origin_x_mm << " to "
+      << map.origin_x_mm + map.width_mm() << " mm, y " << map.origin_y_mm << " to "
+      << map.origin_y_mm + map.height_mm() << " mm)";
+    throw Error(ErrorCode::kInvalidArgument, o.str());
+  }
+  HeightMap out(i1 - i0 + 1, j1 - j0 + 1, p, map.origin_x_mm + i0 * p, map.origin_y_mm + j0 * p);
+  for (int j = j0; j <= j1; ++j)
+    for (int i = i0; i <= i1; ++i) out.at(i - i0, j - j0) = map.at(i, j);
+  return out;
+}
+
 Surface load_surface(const std::string& path, double stl_pixel_mm, double lens_pixel_mm) {
   const std::string ext = lower_ext(path);
   Surface s;

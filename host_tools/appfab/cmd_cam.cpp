@@ -204,6 +204,29 @@ void register_cam(CLI::App& app, Globals&) {
               << " mm) and " << ts_out << ".png\n";
   });
 
+  static std::string cr_from, cr_out;
+  static std::vector<double> cr_window;
+  static double cr_pixel = 0.05;
+  auto* cr = cam->add_subcommand(
+      "crop", "Write a window of a design (lens.json, .exr, .stl) as an EXR height map: a test piece to cut first");
+  cr->add_option("--from", cr_from, "Design: lens directory or lens.json, .stl or .exr")->required();
+  cr->add_option("--window-mm", cr_window, "x0,y0,x1,y1 in the design's frame (mm)")
+      ->required()
+      ->delimiter(',')
+      ->expected(4);
+  cr->add_option("--stl-pixel-mm", cr_pixel, "Height-map pixel when rasterising an STL or resampling a lens (mm)")
+      ->capture_default_str();
+  cr->add_option("--out", cr_out, "EXR file to write")->required();
+  cr->callback([] {
+    const cam::Surface s = cam::load_surface(lens_json_path(cr_from), cr_pixel, cr_pixel);
+    const HeightMap m = cam::crop_surface(s.map, cr_window[0], cr_window[1], cr_window[2], cr_window[3]);
+    write_heightmap_exr(cr_out, m);
+    write_heightmap_png(cr_out + ".png", m);
+    std::cout << "wrote " << cr_out << " (" << m.nx << " x " << m.ny << " samples, " << m.pixel_mm
+              << " mm, x " << m.origin_x_mm << " to " << m.origin_x_mm + m.width_mm() << " mm, y "
+              << m.origin_y_mm << " to " << m.origin_y_mm + m.height_mm() << " mm) and " << cr_out << ".png\n";
+  });
+
   static VerifyArgs v;
   auto* ver = cam->add_subcommand(
       "verify", "Simulate a toolpath and check it against the design; exit 1 when a limit is broken");

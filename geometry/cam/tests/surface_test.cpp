@@ -142,5 +142,27 @@ TEST(Refine, ReproducesPlanesKeepsSamplesAndSplitsCellsOnTheLensDiagonal) {
   EXPECT_THROW(refine_triangulated(cell, 0), Error);
 }
 
+TEST(Crop, KeepsTheWindowsSamplesInTheDesignFrameAndNamesABadWindow) {
+  HeightMap m(10, 8, 0.5, -1.0, 2.0);
+  for (int j = 0; j < m.ny; ++j)
+    for (int i = 0; i < m.nx; ++i) m.at(i, j) = static_cast<float>(100 * j + i);
+  // Sample centres x = -0.75 + 0.5 i, y = 2.25 + 0.5 j: the window takes i = 2..5, j = 1..3.
+  const HeightMap c = crop_surface(m, 0.0, 2.6, 1.8, 3.9);
+  ASSERT_EQ(c.nx, 4);
+  ASSERT_EQ(c.ny, 3);
+  EXPECT_DOUBLE_EQ(c.pixel_mm, 0.5);
+  EXPECT_DOUBLE_EQ(c.x_mm(0), m.x_mm(2));
+  EXPECT_DOUBLE_EQ(c.y_mm(0), m.y_mm(1));
+  for (int j = 0; j < c.ny; ++j)
+    for (int i = 0; i < c.nx; ++i) EXPECT_EQ(c.at(i, j), m.at(i + 2, j + 1));
+  EXPECT_THROW(crop_surface(m, 1.0, 2.0, 0.5, 3.0), Error);    // inverted
+  EXPECT_THROW(crop_surface(m, 10.0, 2.0, 12.0, 3.0), Error);  // outside the map
+  try {
+    crop_surface(m, 10.0, 2.0, 12.0, 3.0);
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("holds no sample"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace appfab::cam
