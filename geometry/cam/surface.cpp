@@ -222,20 +222,24 @@ HeightMap crop_surface(const HeightMap& map, double x0, double y0, double x1, do
       !std::isfinite(y1))
     throw Error(ErrorCode::kInvalidArgument, window() + ": must be finite with x1 > x0 and y1 > y0");
   const double p = map.pixel_mm;
-  const int i0 = std::max(0, static_cast<int>(std::ceil((x0 - map.origin_x_mm) / p - 0.5 - 1e-9)));
-  const int i1 = std::min(map.nx - 1, static_cast<int>(std::floor((x1 - map.origin_x_mm) / p - 0.5 + 1e-9)));
-  const int j0 = std::max(0, static_cast<int>(std::ceil((y0 - map.origin_y_mm) / p - 0.5 - 1e-9)));
-  const int j1 = std::min(map.ny - 1, static_cast<int>(std::floor((y1 - map.origin_y_mm) / p - 0.5 + 1e-9)));
-  if (i0 > i1 || j0 > j1) {
+  // Sample indices of the map's grid whose centres lie in the window (may run past the map).
+  const int i0 = static_cast<int>(std::ceil((x0 - map.origin_x_mm) / p - 0.5 - 1e-9));
+  const int i1 = static_cast<int>(std::floor((x1 - map.origin_x_mm) / p - 0.5 + 1e-9));
+  const int j0 = static_cast<int>(std::ceil((y0 - map.origin_y_mm) / p - 0.5 - 1e-9));
+  const int j1 = static_cast<int>(std::floor((y1 - map.origin_y_mm) / p - 0.5 + 1e-9));
+  if (i0 > std::min(i1, map.nx - 1) || std::max(i0, 0) > i1 || j0 > std::min(j1, map.ny - 1) ||
+      std::max(j0, 0) > j1) {
     std::ostringstream o;
     o << window() << " holds no sample of the surface (x " << map.origin_x_mm << " to "
       << map.origin_x_mm + map.width_mm() << " mm, y " << map.origin_y_mm << " to "
       << map.origin_y_mm + map.height_mm() << " mm)";
     throw Error(ErrorCode::kInvalidArgument, o.str());
   }
-  HeightMap out(i1 - i0 + 1, j1 - j0 + 1, p, map.origin_x_mm + i0 * p, map.origin_y_mm + j0 * p);
-  for (int j = j0; j <= j1; ++j)
-    for (int i = i0; i <= i1; ++i) out.at(i - i0, j - j0) = map.at(i, j);
+  // Outside the map the design is its lowest level (the floor the mill clears to around it).
+  const float floor = map.z_range().first;
+  HeightMap out(i1 - i0 + 1, j1 - j0 + 1, p, map.origin_x_mm + i0 * p, map.origin_y_mm + j0 * p, floor);
+  for (int j = std::max(j0, 0); j <= std::min(j1, map.ny - 1); ++j)
+    for (int i = std::max(i0, 0); i <= std::min(i1, map.nx - 1); ++i) out.at(i - i0, j - j0) = map.at(i, j);
   return out;
 }
 

@@ -155,12 +155,22 @@ TEST(Crop, KeepsTheWindowsSamplesInTheDesignFrameAndNamesABadWindow) {
   EXPECT_DOUBLE_EQ(c.y_mm(0), m.y_mm(1));
   for (int j = 0; j < c.ny; ++j)
     for (int i = 0; i < c.nx; ++i) EXPECT_EQ(c.at(i, j), m.at(i + 2, j + 1));
+  // Past the map's edge the samples are its floor (its lowest height, here sample (0, 0) = 0).
+  const HeightMap e = crop_surface(m, -2.0, 5.0, -0.5, 9.0);  // i = -2..-1 (outside), 0; j = 6..7, 8..12
+  ASSERT_EQ(e.nx, 3);
+  ASSERT_EQ(e.ny, 8);
+  EXPECT_DOUBLE_EQ(e.x_mm(0), m.origin_x_mm - 1.5 * m.pixel_mm);
+  EXPECT_EQ(e.at(2, 0), m.at(0, 6));
+  EXPECT_EQ(e.at(2, 1), m.at(0, 7));
+  EXPECT_EQ(e.at(0, 0), 0.0f);
+  EXPECT_EQ(e.at(2, 2), 0.0f);
+  EXPECT_EQ(e.at(1, 7), 0.0f);
   EXPECT_THROW(crop_surface(m, 1.0, 2.0, 0.5, 3.0), Error);    // inverted
   EXPECT_THROW(crop_surface(m, 10.0, 2.0, 12.0, 3.0), Error);  // outside the map
   try {
     crop_surface(m, 10.0, 2.0, 12.0, 3.0);
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("holds no sample"), std::string::npos) << e.what();
+  } catch (const Error& err) {
+    EXPECT_NE(std::string(err.what()).find("holds no sample"), std::string::npos) << err.what();
   }
 }
 

@@ -56,9 +56,11 @@ HeightMap rasterise_stl(const std::vector<Triangle>& tris, double pixel_mm);
 // Errors: Error(kInvalidArgument) for an unknown kind or non-positive sizes.
 HeightMap test_surface(const std::string& kind, double size_mm, double pixel_mm);
 
-// The samples of `map` whose centres lie in the window [x0, x1] × [y0, y1] (model frame, mm), same
-// pixel and frame (a test piece of a design: a corner of a lens cut first). Error(kInvalidArgument)
-// naming the window when it is empty, inverted or holds no sample of the map.
+// The samples of `map`'s grid whose centres lie in the window [x0, x1] × [y0, y1] (model frame, mm),
+// same pixel and frame (a test piece of a design: a corner of a lens cut first); where the window
+// runs past the map its samples take the map's lowest height (the floor around the design), so a
+// window over the lens's edge keeps the wall down to the floor. Error(kInvalidArgument) naming the
+// window when it is inverted, not finite or holds no sample of the map.
 HeightMap crop_surface(const HeightMap& map, double x0_mm, double y0_mm, double x1_mm, double y1_mm);
 
 }  // namespace appfab::cam
