@@ -21,6 +21,14 @@ DropCutter::DropCutter(const HeightMap& map, const Tool& tool, double floor_z_mm
   gy_.z.resize(gx_.z.size());
   for (int j = 0; j < map_.ny; ++j)
     for (int i = 0; i < map_.nx; ++i) gy_.z[static_cast<std::size_t>(i) * map_.ny + j] = map_.at(i, j);
+  tiles_x_ = (map_.nx + kTile - 1) / kTile;
+  const int tiles_y = (map_.ny + kTile - 1) / kTile;
+  tile_max_.assign(static_cast<std::size_t>(tiles_x_) * tiles_y, -std::numeric_limits<float>::infinity());
+  for (int j = 0; j < map_.ny; ++j)
+    for (int i = 0; i < map_.nx; ++i) {
+      float& t = tile_max_[static_cast<std::size_t>(j / kTile) * tiles_x_ + i / kTile];
+      t = std::max(t, map_.at(i, j));
+    }
 }
 
 double DropCutter::tip_at(double x_mm, double y_mm) const {
@@ -30,18 +38,50 @@ double DropCutter::tip_at(double x_mm, double y_mm) const {
   const int j_lo = static_cast<int>(std::floor((y_mm - R - map_.origin_y_mm) / p - 0.5)) - 1;
   const int j_hi = static_cast<int>(std::ceil((y_mm + R - map_.origin_y_mm) / p - 0.5)) + 1;
   const Profile profile = tool_.profile();
-  // Samples outside the map are the padding: flat at the floor level.
   double best = -std::numeric_limits<double>::infinity();
-  for (int j = j_lo; j <= j_hi; ++j) {
-    const double dy = map_.y_mm(j) - y_mm;
-    for (int i = i_lo; i <= i_hi; ++i) {
-      const double dx = map_.x_mm(i) - x_mm;
-      const double r2 = dx * dx + dy * dy;
-      if (r2 > R * R) continue;
-      const bool in = i >= 0 && j >= 0 && i < map_.nx && j < map_.ny;
-      const double z = in ? static_cast<double>(map_.at(i, j)) : floor_;
-      best = std::max(best, z - profile(std::sqrt(r2)));
-    }
+  auto sample = [&](int i, int j, double z) {
+    const double dx = map_.x_mm(i) - x_mm, dy = map_.y_mm(j) - y_mm;
+    const double r2 = dx * dx + dy * dy;
+    if (r2 <= R * R) best = std::max(best, z - profile(std::sqrt(r2)));
+  };
+  // Samples outside the map are the padding, flat at the floor level: of those, the one nearest the
+  // axis gives the most (the profile grows with the distance). The nearest sample overall if it is
+  // outside; otherwise the nearest one in the columns / rows just beyond the map.
+  const int ic = static_cast<int>(std::lround((x_mm - map_.origin_x_mm) / p - 0.5));
+  const int jc = static_cast<int>(std::lround((y_mm - map_.origin_y_mm) / p - 0.5));
+  const bool centre_in = ic >= 0 && jc >= 0 && ic < map_.nx && jc < map_.ny;
+  if (!centre_in) {
+    sample(ic, jc, floor_);
+  } else {
+    if (i_lo < 0) sample(-1, jc, floor_);
+    if (i_hi >= map_.nx) sample(map_.nx, jc, floor_);
+    if (j_lo < 0) sample(ic, -1, floor_);
+    if (j_hi >= map_.ny) sample(ic, map_.ny, floor_);
+  }
+  // Samples in the map, a tile of kTile x kTile at a time, the tile under the axis first: a tile is
+  // skipped when its highest sample less the profile at its nearest point cannot beat the best so
+  // far (exact: every sample of it lies at least that far away and no higher).
+  const int a0 = std::max(i_lo, 0), a1 = std::min(i_hi, map_.nx - 1);
+  const int b0 = std::max(j_lo, 0), b1 = std::min(j_hi, map_.ny - 1);
+  if (a0 <= a1 && b0 <= b1) {
+    auto tile = [&](int ti, int tj) {
+      const int u0 = std::max(a0, ti * kTile), u1 = std::min(a1, ti * kTile + kTile - 1);
+      const int v0 = std::max(b0, tj * kTile), v1 = std::min(b1, tj * kTile + kTile - 1);
+      const double ex = std::max({map_.x_mm(u0) - x_mm, x_mm - map_.x_mm(u1), 0.0});
+      const double ey = std::max({map_.y_mm(v0) - y_mm, y_mm - map_.y_mm(v1), 0.0});
+      const double d2 = ex * ex + ey * ey;
+      if (d2 > R * R) return;
+      if (static_cast<double>(tile_max_[static_cast<std::size_t>(tj) * tiles_x_ + ti]) -
+              profile(std::sqrt(d2)) <= best)
+        return;
+      for (int j = v0; j <= v1; ++j)
+        for (int i = u0; i <= u1; ++i) sample(i, j, static_cast<double>(map_.at(i, j)));
+    };
+    const int tc_i = std::clamp(ic, a0, a1) / kTile, tc_j = std::clamp(jc, b0, b1) / kTile;
+    tile(tc_i, tc_j);
+    for (int tj = b0 / kTile; tj <= b1 / kTile; ++tj)
+      for (int ti = a0 / kTile; ti <= a1 / kTile; ++ti)
+        if (ti != tc_i || tj != tc_j) tile(ti, tj);
   }
   if (!std::isfinite(best)) best = floor_;  // a tool thinner than the sample spacing, between samples
   return best;

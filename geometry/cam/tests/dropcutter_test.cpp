@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "appfab/core/error.h"
@@ -111,6 +112,39 @@ TEST(DropCutter, FastLinesEqualTheGeneralPathOnRandomSurfaces) {
     for (int j = -4; j <= 45; j += 4)
       EXPECT_NEAR(col[static_cast<std::size_t>(j + 4)], dc.tip_at(x, m.y_mm(j)), 1e-5) << spec << " j " << j;
   }
+}
+
+// tip_at skips tiles of samples by their maximum; it must give exactly what evaluating every sample
+// within the radius gives (the padding at the floor included), on rough and on smooth steep surfaces,
+// with the axis inside, near and outside the map's edges.
+TEST(DropCutter, TileSkippingTipEqualsEveryTipBitForBit) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  HeightMap rough(61, 47, 0.05, -1.0, 0.5);
+  for (float& z : rough.z_mm) z = static_cast<float>(3 * u(rng));
+  HeightMap steep(61, 47, 0.05, -1.0, 0.5);  // facets: tilted planes with steps, up to 80 degrees
+  for (int j = 0; j < steep.ny; ++j)
+    for (int i = 0; i < steep.nx; ++i)
+      steep.at(i, j) = static_cast<float>(10 + 5.67 * std::fmod(steep.x_mm(i) + 1.0, 0.4) + (j / 9) * 0.8);
+  for (const HeightMap* m : {&rough, &steep})
+    for (const char* spec : {"flat:0.6", "ball:1.0", "vbit:30:0.1:1.2", "vbit:60:0:2"})
+      for (double floor : {-1.0, 20.0}) {
+        const DropCutter dc(*m, parse_tool(spec), floor);
+        const Profile prof = dc.tool().profile();
+        const double R = dc.tool().radius_mm();
+        for (int n = 0; n < 300; ++n) {
+          const double x = -2.5 + 6.1 * u(rng), y = -0.8 + 5.3 * u(rng);
+          double all = -std::numeric_limits<double>::infinity();
+          for (int j = -60; j < m->ny + 60; ++j)
+            for (int i = -60; i < m->nx + 60; ++i) {
+              const double dx = m->x_mm(i) - x, dy = m->y_mm(j) - y, r2 = dx * dx + dy * dy;
+              if (r2 > R * R) continue;
+              const bool in = i >= 0 && j >= 0 && i < m->nx && j < m->ny;
+              all = std::max(all, (in ? static_cast<double>(m->at(i, j)) : floor) - prof(std::sqrt(r2)));
+            }
+          ASSERT_EQ(dc.tip_at(x, y), all) << spec << " at " << x << ", " << y;
+        }
+      }
 }
 
 TEST(DropCutter, RejectsAnInvalidMap) {

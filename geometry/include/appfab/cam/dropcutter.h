@@ -11,7 +11,9 @@
 //   tip_at() takes any (x, y); line_x()/line_y() compute a whole raster line at once, with the
 //   toolpoints on the map's sample columns (line_x: x = x_mm(i), i in [i0, i1]) or rows (line_y),
 //   at an arbitrary y (or x), optionally all shifted along the line by shift_mm (|shift| < pixel);
-//   they are the fast path (vectorised max-plus over the tool's kernel).
+//   they are the fast path (vectorised max-plus over the tool's kernel). tip_at skips the tiles of
+//   samples that cannot raise the tip (their maximum less the profile at their nearest point is no
+//   higher than the best so far): the same result as evaluating every sample.
 //   Indices may lie outside the map (the padding then applies).
 //   Errors: Error(kInvalidArgument) for an invalid map or tool.
 #pragma once
@@ -47,10 +49,13 @@ class DropCutter {
   };
   std::vector<double> line(const Grid& g, double origin_v, double v_mm, int i0, int i1,
                            double shift_mm) const;
+  static constexpr int kTile = 6;  // tip_at skips tiles of kTile x kTile samples by their maximum
   HeightMap map_;
   Tool tool_;
   double floor_;
   Grid gx_, gy_;  // gy_ is the transpose (rows along y)
+  int tiles_x_ = 0;
+  std::vector<float> tile_max_;
 };
 
 }  // namespace appfab::cam
