@@ -255,6 +255,26 @@ std::vector<Move> step_cliffs(const DropCutter& dc, const std::vector<Move>& pts
   return out;
 }
 
+// The exact tip height along a line is the upper envelope of one bump per sample (z - profile(r),
+// concave), so it bends sharply where a sample enters or leaves the tip flat (slope 0 to the flank's
+// k): a straight move between toolpoints an output step h apart passes up to k h / 4 below such a
+// crest (0.0093 mm for a 30-degree V-bit at 0.01 mm; with the simplification's tolerance the full
+// lens showed 0.0101 mm), and the neighbours cannot tell. Every segment is checked against the exact
+// tip at its quarter points; where its chord passes more than tol_mm below one, both ends are raised
+// by the shortfall (raising a point never gouges; the segment before it only rises too). What is
+// left between quarter points is at most k h / 16.
+void lift_chords(const DropCutter& dc, std::vector<Move>& pts, double tol_mm) {
+  for (std::size_t k = 0; k + 1 < pts.size(); ++k) {
+    Move &a = pts[k], &b = pts[k + 1];
+    if (a.x_mm == b.x_mm && a.y_mm == b.y_mm) continue;
+    double short_mm = 0;
+    for (double t : {0.25, 0.5, 0.75})
+      short_mm = std::max(short_mm, dc.tip_at(a.x_mm + t * (b.x_mm - a.x_mm), a.y_mm + t * (b.y_mm - a.y_mm)) -
+                                        (a.z_mm + t * (b.z_mm - a.z_mm)));
+    if (short_mm > tol_mm) a.z_mm += short_mm, b.z_mm += short_mm;
+  }
+}
+
 // Adaptive drop-cutter sampling. On a sampled surface the exact tip height between two toolpoints
 // is not linear: a V-bit's tip flat or a ball rides on one sample while it moves away from it, so a
 // straight move between toolpoints on a wall would pass below the tip height in between and cut
@@ -568,6 +588,7 @@ Plan plan_toolpath(const HeightMap& design_in, const Machine& machine, const Pla
               pts.push_back(mv);
           }
         if (l % 2 == 1) std::reverse(pts.begin(), pts.end());
+        lift_chords(finish_dc, pts, 0.5 * opt.chord_tol_mm);
         pts = step_cliffs(finish_dc, pts, 0.5 * opt.chord_tol_mm);
         if (!first) {
           // Zig-zag link: a drop-cutter path across from the previous line's end, at the boundary.

@@ -70,6 +70,25 @@ TEST(Verify, VbitOnSteepWallsRmlNoGougeAndScallopDeviation) {
   EXPECT_GT(rep.rms_deviation_mm, 0.0);
 }
 
+TEST(Verify, NoGougeBetweenToolpointsWhereTheTipHeightCrests) {
+  // Isolated pillars (one sample each, 0.1 mm tall): a V-bit passing over one rides on it while it
+  // is under the tip flat and drops at the flank's slope k = 3.73 once it leaves it, so the tip height
+  // along the line has a sharp crest there, and a straight move between toolpoints h = 0.01 mm apart
+  // passes up to k h / 4 = 0.0093 mm below it (plus the 0.002 mm simplification tolerance; G-code
+  // rounds Z up by at most 0.001 mm, which hides little). Checking the quarter points leaves at most
+  // k (h / 4) / 4 = 0.0023 mm + 0.002 mm. On the lens's pixel the toolpoints fall at every phase.
+  HeightMap m = flat_surface(4, 0.0473, 1.0f);
+  for (int j = 2; j < m.ny; j += 5)
+    for (int i = 3 + j % 3; i < m.nx; i += 6) m.at(i, j) = 1.1f;
+  for (double step : {0.13, 0.17}) {
+    const auto rep = plan_and_verify(m, "generic-gcode", "vbit:30:0.1:2", step, 10, 2, Language::kGcode,
+                                     "pillars.nc");
+    EXPECT_TRUE(rep.ok()) << (rep.violations.empty() ? "" : rep.violations[0]);
+    EXPECT_LT(rep.max_gouge_mm, 0.005) << "step-over " << step << " at " << rep.gouge_x_mm << ", "
+                                       << rep.gouge_y_mm;
+  }
+}
+
 TEST(Verify, GentleDomeBothDirections) {
   // A sphere of radius 20 mm seen within 4 mm of its pole (slopes up to about 12 degrees).
   const HeightMap m = cap_surface(8, 0.05, -17.0, 20, 20);
