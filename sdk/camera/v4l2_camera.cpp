@@ -126,16 +126,23 @@ V4l2Uri parse_v4l2_uri(const std::string& uri) {
   return u;
 }
 
+namespace {
+void require_settle_frames(int n, const char* what) { require(n >= 1 && n <= 8, what, n, "must be 1..8"); }
+// The options checked before any member is built from them (the filter would name itself otherwise).
+const V4l2Options& validated(const V4l2Options& o) {
+  o.validate();
+  return o;
+}
+}  // namespace
+
 void V4l2Options::validate() const {
   require(buffers >= 2 && buffers <= 32, "V4l2Options.buffers", buffers, "must be 2..32");
   require(y16_bits >= 8 && y16_bits <= 16, "V4l2Options.y16_bits", y16_bits, "must be 8..16");
-  require(settle_frames >= 1 && settle_frames <= 8, "V4l2Options.settle_frames", settle_frames,
-          "must be 1..8");
+  require_settle_frames(settle_frames, "V4l2Options.settle_frames");
 }
 
 StaleFrameFilter::StaleFrameFilter(int settle_frames) : settle_frames_(settle_frames) {
-  require(settle_frames >= 1 && settle_frames <= 8, "StaleFrameFilter settle_frames", settle_frames,
-          "must be 1..8");
+  require_settle_frames(settle_frames, "StaleFrameFilter settle_frames");
 }
 
 void StaleFrameFilter::trigger(bool streaming) { skip_ = streaming ? settle_frames_ : 0; }
@@ -170,8 +177,7 @@ int open_capture_node(const std::string& path, v4l2_capability* cap) {
 }  // namespace
 
 V4l2Camera::V4l2Camera(const std::string& uri, const V4l2Options& options)
-    : options_(options), filter_(options.settle_frames) {
-  options_.validate();
+    : options_(validated(options)), filter_(options_.settle_frames) {
   const V4l2Uri u = parse_v4l2_uri(uri);
   v4l2_capability cap{};
   if (!u.path.empty()) {

@@ -134,6 +134,9 @@ TEST(V4l2, StaleFrameFilterPicksTheFirstFrameAfterTheTriggerWhateverTheClockOffs
   V4l2Options o;
   o.settle_frames = 9;
   EXPECT_THROW(o.validate(), Error);
+  // The camera checks its options before anything else: the message names the option, not the filter.
+  const std::string e = error_of([&] { V4l2Camera cam("v4l2:/nonexistent/video9", o); });
+  EXPECT_NE(e.find("V4l2Options.settle_frames"), std::string::npos) << e;
 }
 
 }  // namespace
