@@ -8,14 +8,6 @@ uint32_t detail_of(size_t step, size_t exposure = 0) {
   return static_cast<uint32_t>(step) | (static_cast<uint32_t>(exposure) << 8);
 }
 
-// LED on-time of one step in µs: warm-up, every exposure, and the gaps between them.
-uint64_t step_on_us(const Step& s) {
-  uint64_t t = s.warmup_us;
-  for (uint8_t k = 0; k < s.n_exposures; ++k) t += s.exposure_us[k];
-  if (s.n_exposures > 1) t += static_cast<uint64_t>(s.gap_us) * (s.n_exposures - 1);
-  return t;
-}
-
 uint64_t total_us(const Program& p) {
   uint64_t t = p.lead_in_us;
   for (uint8_t i = 0; i < p.n_steps; ++i) {
@@ -26,6 +18,13 @@ uint64_t total_us(const Program& p) {
 }
 
 }  // namespace
+
+uint64_t step_on_us(const Step& s) {
+  uint64_t t = s.warmup_us;
+  for (uint8_t k = 0; k < s.n_exposures; ++k) t += s.exposure_us[k];
+  if (s.n_exposures > 1) t += static_cast<uint64_t>(s.gap_us) * (s.n_exposures - 1);
+  return t;
+}
 
 Verdict validate(const Program& p, const Limits& lim) {
   if (p.n_steps == 0) return {Status::kEmptyProgram, 0};

@@ -125,9 +125,8 @@ CaptureSummary run_firmware_capture(Session& session, camera::Camera& cam, devic
   // instrument; a faster sim only comes sooner) plus the gap before it, on top of event_timeout.
   std::uint64_t longest_us = 0;
   for (int i = 0; i < program.n_steps; ++i) {
-    const fw::Step& st = program.steps[i];
-    std::uint64_t us = (i == 0 ? program.lead_in_us : program.step_gap_us) + std::uint64_t{st.warmup_us};
-    for (int k = 0; k < st.n_exposures; ++k) us += std::uint64_t{st.exposure_us[k]} + st.gap_us;
+    const std::uint64_t us =
+        (i == 0 ? program.lead_in_us : program.step_gap_us) + fw::step_on_us(program.steps[i]);
     longest_us = std::max(longest_us, us);
   }
   const std::chrono::milliseconds notice_wait =

@@ -36,6 +36,14 @@ Program two_steps() {
 
 TEST(Program, ValidProgramPasses) { EXPECT_TRUE(validate(two_steps(), Limits{}).ok()); }
 
+TEST(Program, StepOnTimeIsWarmUpExposuresAndTheGapsBetweenThem) {
+  const Program p = two_steps();
+  EXPECT_EQ(step_on_us(p.steps[0]), 1000u + 100u + 100u + 400u);  // one gap between two exposures
+  EXPECT_EQ(step_on_us(p.steps[1]), 200u + 50u);
+  Step none = step(0, 0, {}, 300, 100);
+  EXPECT_EQ(step_on_us(none), 300u);
+}
+
 struct Case {
   const char* name;
   void (*mutate)(Program&);

@@ -80,6 +80,10 @@ struct Verdict {
 
 Verdict validate(const Program& p, const Limits& limits);
 
+// LED on-time of one step in µs: its warm-up, every exposure and the gaps between them (what
+// Limits::max_led_on_us bounds; the step's events are sent when it ends).
+uint64_t step_on_us(const Step& s);
+
 // Wire encoding of a program (the UPLOAD_PROGRAM payload, docs/protocol.md).
 // encode returns bytes written or 0 when the buffer is too small.
 size_t encode_program(const Program& p, uint8_t* out, size_t cap);
