@@ -9,7 +9,7 @@ target_compile_definitions(appfab_device PRIVATE
 
 appfab_add_test(device_tests
   SOURCES tests/clock_model_test.cpp tests/program_json_test.cpp tests/device_sim_test.cpp tests/serial_pty_test.cpp
-  LIBS appfab::device appfab_fw_core util
+  LIBS appfab::device appfab_fw_core util appfab_test_support
   LABELS device)
 if(TARGET device_tests)
   add_dependencies(device_tests appfab_fw_sim)

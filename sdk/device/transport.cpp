@@ -162,7 +162,9 @@ int spawn(const std::vector<std::string>& argv, const std::string& stderr_path =
 }
 
 std::string make_temp_dir(const char* prefix) {
-  std::string tmpl = std::string("/tmp/") + prefix + "-XXXXXX";
+  std::error_code ec;
+  const auto base = std::filesystem::temp_directory_path(ec);  // $TMPDIR, else /tmp
+  std::string tmpl = (ec ? std::string("/tmp") : base.string()) + "/" + prefix + "-XXXXXX";
   if (!::mkdtemp(tmpl.data())) throw Error(ErrorCode::kIo, "mkdtemp: " + sys_error());
   return tmpl;
 }
@@ -195,7 +197,11 @@ std::unique_ptr<Transport> open_sim(const std::string& rest, const TransportOpti
   try {
     pid = spawn(argv);
     const int fd = connect_unix(sock, o.connect_timeout, pid, "sim '" + bin + "'");
-    return make_fd_transport(fd, "sim (pid " + std::to_string(pid) + ")", pid, dir);
+    // Connected: the socket's name is no longer needed (the sim serves one connection), so its
+    // folder goes now, not at close: a process killed with -9 leaves nothing in /tmp behind.
+    std::error_code ec;
+    std::filesystem::remove_all(dir, ec);
+    return make_fd_transport(fd, "sim (pid " + std::to_string(pid) + ")", pid, "");
   } catch (...) {
     if (pid > 0) {
       ::kill(pid, SIGKILL);

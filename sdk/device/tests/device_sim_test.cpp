@@ -6,12 +6,15 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <thread>
 
 #include "appfab/core/error.h"
 #include "appfab/device/device.h"
 #include "golden_frames.h"
+#include "temp_dir.h"
 
 namespace appfab::device {
 namespace {
@@ -105,6 +108,27 @@ TEST(DeviceSim, HelloRunAndEventsMatchTheDryRun) {
   const auto st = d.status();
   EXPECT_EQ(st.state, fw::State::kDone);
   EXPECT_EQ(st.led_mask, 0);
+}
+
+// The sim's socket folder is removed once connected, so a host process killed with -9 while it talks
+// to the sim leaves no folder in the temporary directory.
+TEST(DeviceSim, LeavesNoSocketFolderBehindOnceConnected) {
+  const testing::TempDir dir("sim_tmpdir");
+  const std::string tmp = dir.str();
+  const char* old = std::getenv("TMPDIR");
+  const std::string saved = old ? old : "";
+  ::setenv("TMPDIR", tmp.c_str(), 1);
+  {
+    auto t = open_transport("sim", TransportOptions{});
+    EXPECT_TRUE(std::filesystem::is_empty(tmp)) << std::filesystem::directory_iterator(tmp)->path();
+    Device d = Device::open("sim", DeviceOptions{});
+    EXPECT_EQ(d.info().board, "sim");
+    EXPECT_TRUE(std::filesystem::is_empty(tmp));
+  }
+  if (old)
+    ::setenv("TMPDIR", saved.c_str(), 1);
+  else
+    ::unsetenv("TMPDIR");
 }
 
 TEST(DeviceSim, DeviceErrorsCarryCodeAndDetail) {
