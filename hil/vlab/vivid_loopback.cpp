@@ -11,6 +11,13 @@
 // the known radiance: raw_i = min(round(L·t_i), 4095), so |rate − L| <= 0.5·|U| / Σ_U t_i exactly;
 // a stripe clipped in every exposure must be invalid and refused by require_valid().
 //
+// Then the camera's other mono formats, GREY, Y10 and Y12 (V4L2 spec, "Luma-only formats": GREY
+// one byte per pixel; Y10/Y12 little-endian 16-bit words, value right-aligned, high bits 0), each
+// where VIDIOC_ENUM_FMT lists it on both nodes (a format missing on either is a FAIL naming it):
+// negotiated through the URI option format=NAME, the bit depth reported 8/10/12, a known frame
+// covering 0 and full scale written in that packing comes back bit-exact after V4l2Camera's
+// unpacking (right-aligned DN, unscaled, so the expected values are the ones written).
+//
 // Usage: vivid_loopback --cap /dev/videoN --out /dev/videoM [--png FILE]  (FILE: the captured HDR,
 // log-scaled)
 // Prints "CHECK <name> PASS|FAIL <detail>" and "METRIC <name> <value> <unit>"; exit 0 when all pass.
@@ -21,6 +28,7 @@
 #include <sys/mman.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -112,11 +120,20 @@ std::int64_t now_ns() {
   return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
 }
 
-// vivid's output node, mmap streaming.
+// vivid's output node, mmap streaming. Closing it releases its queue, so that the next format
+// can be set.
 struct Output {
   int fd = -1;
   std::vector<std::pair<void*, std::size_t>> bufs;
   std::uint32_t bytes_per_line = 0, size = 0;
+  int bytes_per_pixel = 2;  // 1: GREY; 2: Y10, Y12, Y16 (little-endian words)
+  Output() = default;
+  Output(const Output&) = delete;
+  Output& operator=(const Output&) = delete;
+  ~Output() {
+    for (const auto& [p, n] : bufs) ::munmap(p, n);
+    if (fd >= 0) ::close(fd);
+  }
 };
 
 void fill(const Output& out, std::uint32_t index, const appfab::Image16& img) {
@@ -125,7 +142,11 @@ void fill(const Output& out, std::uint32_t index, const appfab::Image16& img) {
     std::uint8_t* row = base + static_cast<std::size_t>(y) * out.bytes_per_line;
     for (int x = 0; x < img.width; ++x) {
       const std::uint16_t v = img.at(x, y);
-      row[2 * x] = static_cast<std::uint8_t>(v & 0xff);  // Y16: little-endian words
+      if (out.bytes_per_pixel == 1) {
+        row[x] = static_cast<std::uint8_t>(v);  // GREY
+        continue;
+      }
+      row[2 * x] = static_cast<std::uint8_t>(v & 0xff);  // Y10/Y12/Y16: little-endian words
       row[2 * x + 1] = static_cast<std::uint8_t>(v >> 8);
     }
   }
@@ -163,61 +184,43 @@ std::size_t differing(const appfab::Image16& a, const appfab::Image16& b) {
   return n;
 }
 
-int run(const std::string& cap_path, const std::string& out_path, const std::string& png_path) {
-  // Routing: capture input HDMI 0 <- output HDMI 0, loopback on, no OSD text over the image.
-  {
-    const int fd = ::open(cap_path.c_str(), O_RDWR);
-    if (fd < 0) throw Error(ErrorCode::kIo, "cannot open '" + cap_path + "': " + std::strerror(errno));
-    select_io(fd, false, "HDMI 0");
-    check("loop_video_control", set_named_control(fd, "Loop Video", 1), "'Loop Video' = 1 on " + cap_path);
-    check("osd_control", set_named_control(fd, "OSD Text Mode", 2), "'OSD Text Mode' = 2 (None)");
-    ::close(fd);  // vivid keeps input and controls across opens
-  }
-  Output out;
+v4l2_format capture_format(const std::string& cap_path) {
+  v4l2_format cf{};
+  cf.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+  const int fd = ::open(cap_path.c_str(), O_RDWR);
+  if (fd < 0) throw Error(ErrorCode::kIo, "cannot open '" + cap_path + "': " + std::strerror(errno));
+  must(fd, VIDIOC_G_FMT, &cf, "VIDIOC_G_FMT (capture)");
+  ::close(fd);
+  return cf;
+}
+
+// Opens vivid's output node and selects its output "HDMI 0".
+void open_output(Output& out, const std::string& out_path) {
   out.fd = ::open(out_path.c_str(), O_RDWR | O_NONBLOCK);
   if (out.fd < 0) throw Error(ErrorCode::kIo, "cannot open '" + out_path + "': " + std::strerror(errno));
   select_io(out.fd, true, "HDMI 0");
+}
 
-  // The camera: format negotiation picks the deepest mono format (Y16 first); 12 significant bits.
-  cam::V4l2Options opt;
-  opt.y16_bits = 12;
-  cam::V4l2Camera camera("v4l2:" + cap_path, opt);
-  const cam::CameraInfo info = camera.info();
-  check("format_negotiation", camera.format() == cam::V4l2Format::kY16 && info.bit_depth == 12,
-        std::string("format ") + cam::v4l2_format_name(camera.format()) + " " +
-            std::to_string(info.width_px) + "x" + std::to_string(info.height_px) + " bit_depth " +
-            std::to_string(info.bit_depth) + " card '" + info.name + "'");
-  const int w = info.width_px, h = info.height_px;
-
-  // The output format equals the capture's (vivid loops only identical formats and colorimetry).
-  v4l2_format cf{};
-  cf.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-  {
-    const int fd = ::open(cap_path.c_str(), O_RDWR);
-    if (fd < 0) throw Error(ErrorCode::kIo, "cannot open '" + cap_path + "': " + std::strerror(errno));
-    must(fd, VIDIOC_G_FMT, &cf, "VIDIOC_G_FMT (capture)");
-    ::close(fd);
-  }
+// Sets the output to `format` at the capture's size and colorimetry (vivid loops only identical
+// formats), maps its buffers and returns the format the driver set.
+v4l2_format set_output_format(Output& out, const std::string& cap_path, cam::V4l2Format format) {
+  const v4l2_format cf = capture_format(cap_path);
   v4l2_format of{};
   of.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
   must(out.fd, VIDIOC_G_FMT, &of, "VIDIOC_G_FMT (output)");
   of.fmt.pix.width = cf.fmt.pix.width;
   of.fmt.pix.height = cf.fmt.pix.height;
-  of.fmt.pix.pixelformat = V4L2_PIX_FMT_Y16;
+  of.fmt.pix.pixelformat = cam::fourcc_of(format);
   of.fmt.pix.field = V4L2_FIELD_NONE;
   of.fmt.pix.bytesperline = 0;
   of.fmt.pix.colorspace = cf.fmt.pix.colorspace;
   of.fmt.pix.xfer_func = cf.fmt.pix.xfer_func;
   of.fmt.pix.ycbcr_enc = cf.fmt.pix.ycbcr_enc;
   of.fmt.pix.quantization = cf.fmt.pix.quantization;
-  must(out.fd, VIDIOC_S_FMT, &of, "VIDIOC_S_FMT (output Y16)");
-  check("output_format",
-        of.fmt.pix.pixelformat == V4L2_PIX_FMT_Y16 && static_cast<int>(of.fmt.pix.width) == w &&
-            static_cast<int>(of.fmt.pix.height) == h,
-        "output " + std::to_string(of.fmt.pix.width) + "x" + std::to_string(of.fmt.pix.height) +
-            " bytesperline " + std::to_string(of.fmt.pix.bytesperline));
+  must(out.fd, VIDIOC_S_FMT, &of, std::string("VIDIOC_S_FMT (output ") + cam::v4l2_format_name(format) + ")");
   out.bytes_per_line = of.fmt.pix.bytesperline;
   out.size = of.fmt.pix.sizeimage;
+  out.bytes_per_pixel = cam::v4l2_bytes_per_pixel(format);
   v4l2_requestbuffers req{};
   req.count = 4;
   req.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
@@ -234,6 +237,50 @@ int run(const std::string& cap_path, const std::string& out_path, const std::str
       throw Error(ErrorCode::kDevice, std::string("mmap (output): ") + std::strerror(errno));
     out.bufs.emplace_back(p, b.length);
   }
+  return of;
+}
+
+// Queues every output buffer filled with `img` and starts the output stream.
+void start_output(const Output& out, const appfab::Image16& img) {
+  for (std::uint32_t i = 0; i < out.bufs.size(); ++i) {
+    fill(out, i, img);
+    queue(out, i);
+  }
+  int type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+  must(out.fd, VIDIOC_STREAMON, &type, "VIDIOC_STREAMON (output)");
+}
+
+int run(const std::string& cap_path, const std::string& out_path, const std::string& png_path) {
+  // Routing: capture input HDMI 0 <- output HDMI 0, loopback on, no OSD text over the image.
+  {
+    const int fd = ::open(cap_path.c_str(), O_RDWR);
+    if (fd < 0) throw Error(ErrorCode::kIo, "cannot open '" + cap_path + "': " + std::strerror(errno));
+    select_io(fd, false, "HDMI 0");
+    check("loop_video_control", set_named_control(fd, "Loop Video", 1), "'Loop Video' = 1 on " + cap_path);
+    check("osd_control", set_named_control(fd, "OSD Text Mode", 2), "'OSD Text Mode' = 2 (None)");
+    ::close(fd);  // vivid keeps input and controls across opens
+  }
+  Output out;
+  open_output(out, out_path);
+
+  // The camera: format negotiation picks the deepest mono format (Y16 first); 12 significant bits.
+  cam::V4l2Options opt;
+  opt.y16_bits = 12;
+  cam::V4l2Camera camera("v4l2:" + cap_path, opt);
+  const cam::CameraInfo info = camera.info();
+  check("format_negotiation", camera.format() == cam::V4l2Format::kY16 && info.bit_depth == 12,
+        std::string("format ") + cam::v4l2_format_name(camera.format()) + " " +
+            std::to_string(info.width_px) + "x" + std::to_string(info.height_px) + " bit_depth " +
+            std::to_string(info.bit_depth) + " card '" + info.name + "'");
+  const int w = info.width_px, h = info.height_px;
+
+  // The output format equals the capture's (vivid loops only identical formats and colorimetry).
+  const v4l2_format of = set_output_format(out, cap_path, cam::V4l2Format::kY16);
+  check("output_format",
+        of.fmt.pix.pixelformat == V4L2_PIX_FMT_Y16 && static_cast<int>(of.fmt.pix.width) == w &&
+            static_cast<int>(of.fmt.pix.height) == h,
+        "output " + std::to_string(of.fmt.pix.width) + "x" + std::to_string(of.fmt.pix.height) +
+            " bytesperline " + std::to_string(of.fmt.pix.bytesperline));
 
   // Controls: vivid has a gain control but no exposure control.
   try {
@@ -274,12 +321,7 @@ int run(const std::string& cap_path, const std::string& out_path, const std::str
   // bracket guards the dequeue-order filter that replaced it.)
   camera.set_trigger_mode(cam::TriggerMode::kExternal);
   // Stream: keep the output queue fed with frame k until a capture equal to it arrives.
-  for (std::uint32_t i = 0; i < req.count; ++i) {
-    fill(out, i, written[0]);
-    queue(out, i);
-  }
-  int type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
-  must(out.fd, VIDIOC_STREAMON, &type, "VIDIOC_STREAMON (output)");
+  start_output(out, written[0]);
   std::vector<cam::Frame> bracket;
   std::int64_t last_ts = 0;
   bool monotonic = true, in_past = true;
@@ -347,6 +389,7 @@ int run(const std::string& cap_path, const std::string& out_path, const std::str
   check("software_trigger", answered == triggers,
         std::to_string(answered) + " of " + std::to_string(triggers) + " software triggers answered within 5 s (" +
             std::to_string(current) + " showing the output's current picture)");
+  int type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
   must(out.fd, VIDIOC_STREAMOFF, &type, "VIDIOC_STREAMOFF (output)");
   camera.stop();
   check("timestamps", monotonic && in_past && captured > 0,
@@ -407,6 +450,136 @@ int run(const std::string& cap_path, const std::string& out_path, const std::str
   return failures == 0 ? 0 : 1;
 }
 
+std::string fourcc_text(std::uint32_t f) {
+  std::string s;
+  for (int i = 0; i < 4; ++i) {
+    const char c = static_cast<char>((f >> (8 * i)) & 0x7f);
+    if (c != ' ') s += c;
+  }
+  return (f & (1u << 31)) ? s + "-BE" : s;  // V4L2_PIX_FMT_FLAG_BE
+}
+
+// The pixel formats VIDIOC_ENUM_FMT lists for `type` on `path` (printed as "ENUM_FMT ..." lines).
+std::vector<std::uint32_t> enum_formats(const std::string& path, v4l2_buf_type type, const char* what) {
+  const int fd = ::open(path.c_str(), O_RDWR);
+  if (fd < 0) throw Error(ErrorCode::kIo, "cannot open '" + path + "': " + std::strerror(errno));
+  std::vector<std::uint32_t> fourccs;
+  std::string list;
+  for (std::uint32_t i = 0;; ++i) {
+    v4l2_fmtdesc d{};
+    d.index = i;
+    d.type = type;
+    if (xioctl(fd, VIDIOC_ENUM_FMT, &d) < 0) break;
+    fourccs.push_back(d.pixelformat);
+    list += ' ';
+    list += fourcc_text(d.pixelformat);
+  }
+  ::close(fd);
+  std::printf("ENUM_FMT %s %s (%zu):%s\n", what, path.c_str(), fourccs.size(), list.c_str());
+  return fourccs;
+}
+
+// One of GREY, Y10, Y12 through the loopback: negotiated by the URI option, the bit depth the V4L2
+// spec gives the format, and a known frame back bit-exact after the camera's unpacking.
+void loop_format(const std::string& cap_path, const std::string& out_path, cam::V4l2Format format,
+                 int expected_bits) {
+  const std::string name = cam::v4l2_format_name(format);
+  Output out;
+  open_output(out, out_path);
+  cam::V4l2Camera camera("v4l2:" + cap_path + ",format=" + name);
+  const cam::CameraInfo info = camera.info();
+  const v4l2_format cf = capture_format(cap_path);
+  check("format_negotiation_" + name,
+        camera.format() == format && cf.fmt.pix.pixelformat == cam::fourcc_of(format) &&
+            info.bit_depth == expected_bits,
+        std::string("format ") + cam::v4l2_format_name(camera.format()) + " " +
+            std::to_string(info.width_px) + "x" + std::to_string(info.height_px) + " bytesperline " +
+            std::to_string(cf.fmt.pix.bytesperline) + " bit_depth " + std::to_string(info.bit_depth) +
+            " (expected " + std::to_string(expected_bits) + ")");
+  const int w = info.width_px, h = info.height_px;
+  const v4l2_format of = set_output_format(out, cap_path, format);
+  check("output_format_" + name,
+        of.fmt.pix.pixelformat == cam::fourcc_of(format) && static_cast<int>(of.fmt.pix.width) == w &&
+            static_cast<int>(of.fmt.pix.height) == h,
+        "output " + fourcc_text(of.fmt.pix.pixelformat) + " " + std::to_string(of.fmt.pix.width) + "x" +
+            std::to_string(of.fmt.pix.height) + " bytesperline " + std::to_string(of.fmt.pix.bytesperline));
+
+  // The known frame: every value of the format's range along the rows (both bytes of a word vary),
+  // shifted per row, with 0 and full scale at the start of the first row. The camera returns
+  // right-aligned DN unscaled, so what was written is what must come back.
+  const int full_scale = (1 << expected_bits) - 1;
+  appfab::Image16 written(w, h, 1);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      written.at(x, y) = static_cast<std::uint16_t>((x * 7 + y * 131 + ((x ^ y) & 0x55)) % (full_scale + 1));
+  written.at(0, 0) = 0;
+  written.at(1, 0) = static_cast<std::uint16_t>(full_scale);
+
+  camera.set_trigger_mode(cam::TriggerMode::kExternal);  // free-running delivery order
+  start_output(out, written);
+  const std::int64_t deadline = now_ns() + 5000000000LL;
+  std::size_t best = static_cast<std::size_t>(-1);
+  int frames = 0, refused = 0, frame_bits = -1;
+  std::string refusal;
+  bool got = false;
+  while (!got && now_ns() < deadline) {
+    feed(out, written);
+    cam::Frame f;
+    try {
+      f = camera.wait_frame(200);
+    } catch (const Error& e) {
+      if (e.code() == ErrorCode::kTimeout) continue;
+      if (e.code() != ErrorCode::kFormat) throw;
+      ++refused;  // a value above the format's bit depth: reported, never a pass
+      refusal = e.what();
+      continue;
+    }
+    ++frames;
+    const std::size_t d = differing(f.pixels, written);
+    best = std::min(best, d);
+    if (d == 0) {
+      got = true;
+      frame_bits = f.bit_depth;
+    }
+  }
+  int type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+  must(out.fd, VIDIOC_STREAMOFF, &type, "VIDIOC_STREAMOFF (output)");
+  camera.stop();
+  const std::string refused_text =
+      refused ? "; " + std::to_string(refused) + " frame(s) refused by the unpacking: " + refusal : "";
+  check("bitexact_" + name, got && frame_bits == expected_bits,
+        got ? "captured frame equals the written one (" + std::to_string(w * h) + " px, 0.." +
+                  std::to_string(full_scale) + ") after " + std::to_string(frames) +
+                  " frame(s), frame bit_depth " + std::to_string(frame_bits) + refused_text
+            : "no bit-exact frame in 5 s (" + std::to_string(frames) + " frames); fewest differing pixels " +
+                  std::to_string(best) + refused_text);
+}
+
+// GREY, Y10 and Y12 where vivid lists them on both nodes; a format missing on either is a FAIL.
+void loop_other_formats(const std::string& cap_path, const std::string& out_path) {
+  const std::vector<std::uint32_t> on_cap = enum_formats(cap_path, V4L2_BUF_TYPE_VIDEO_CAPTURE, "capture");
+  const std::vector<std::uint32_t> on_out = enum_formats(out_path, V4L2_BUF_TYPE_VIDEO_OUTPUT, "output");
+  const auto lists = [](const std::vector<std::uint32_t>& v, std::uint32_t f) {
+    return std::find(v.begin(), v.end(), f) != v.end();
+  };
+  // Bit depths from the V4L2 spec's luma-only formats (GREY 8, Y10 10, Y12 12 significant bits).
+  const std::pair<cam::V4l2Format, int> formats[] = {
+      {cam::V4l2Format::kGrey, 8}, {cam::V4l2Format::kY10, 10}, {cam::V4l2Format::kY12, 12}};
+  for (const auto& [format, bits] : formats) {
+    const std::string name = cam::v4l2_format_name(format);
+    const bool c = lists(on_cap, cam::fourcc_of(format)), o = lists(on_out, cam::fourcc_of(format));
+    check("offered_" + name, c && o,
+          name + (c ? " listed" : " NOT listed") + " on the capture node, " + (o ? "listed" : "NOT listed") +
+              " on the output node (VIDIOC_ENUM_FMT)");
+    if (!c || !o) continue;
+    try {
+      loop_format(cap_path, out_path, format, bits);
+    } catch (const std::exception& e) {
+      check("loopback_" + name, false, e.what());
+    }
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -428,12 +601,17 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: vivid_loopback --cap /dev/videoN --out /dev/videoM [--png FILE]\n");
     return 2;
   }
+  int rc = 1;
   try {
-    const int rc = run(cap, out, png);
-    std::printf("vivid_loopback: %d failed check(s)\n", failures);
-    return rc == 0 && failures == 0 ? 0 : 1;
+    rc = run(cap, out, png);
   } catch (const std::exception& e) {
-    std::printf("CHECK vivid_loopback FAIL %s\n", e.what());
-    return 1;
+    check("vivid_loopback", false, e.what());
   }
+  try {
+    loop_other_formats(cap, out);
+  } catch (const std::exception& e) {
+    check("other_formats", false, e.what());
+  }
+  std::printf("vivid_loopback: %d failed check(s)\n", failures);
+  return rc == 0 && failures == 0 ? 0 : 1;
 }

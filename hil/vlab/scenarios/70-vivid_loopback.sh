@@ -1,8 +1,10 @@
-# timeout: 60
+# timeout: 90
 # The V4L2 camera against a real V4L2 driver: a known 12-bit HDR bracket (Y16, 1280x720) written to
 # vivid's output node comes back on its capture node bit-exact through appfab's V4l2Camera (format
 # negotiation, mmap streaming, gain control, monotonic timestamps), and its HDR assembly matches
-# the known radiance (vivid_loopback prints CHECK and METRIC lines).
+# the known radiance; then GREY, Y10 and Y12 (each listed by VIDIOC_ENUM_FMT on both nodes, else a
+# FAIL) negotiated by format=NAME, a known frame bit-exact after unpacking, the bit depth 8/10/12
+# (vivid_loopback prints CHECK and METRIC lines, and the ENUM_FMT lists).
 set -e
 cap="" out=""
 for n in /sys/class/video4linux/*/name; do
