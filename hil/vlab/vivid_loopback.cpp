@@ -542,6 +542,38 @@ void loop_format(const std::string& cap_path, const std::string& out_path, cam::
       frame_bits = f.bit_depth;
     }
   }
+  // Frames the unpacking refuses (a value above the bit depth: kFormat) must not cost the stream its
+  // buffers: after more refusals than the camera has buffers, a good frame still comes through.
+  int bad_refused = 0;
+  bool recovered = false;
+  if (got && expected_bits > 8 && expected_bits < 16) {
+    appfab::Image16 bad = written;
+    bad.at(2, 0) = 0xffff;
+    const int wanted = 3 * cam::V4l2Options{}.buffers;
+    const std::int64_t bad_deadline = now_ns() + 5000000000LL;
+    while (bad_refused < wanted && now_ns() < bad_deadline) {
+      feed(out, bad);
+      try {
+        camera.wait_frame(200);
+      } catch (const Error& e) {
+        if (e.code() == ErrorCode::kFormat) ++bad_refused;
+        else if (e.code() != ErrorCode::kTimeout) throw;
+      }
+    }
+    const std::int64_t good_deadline = now_ns() + 5000000000LL;
+    while (!recovered && now_ns() < good_deadline) {
+      feed(out, written);
+      try {
+        recovered = differing(camera.wait_frame(200).pixels, written) == 0;
+      } catch (const Error& e) {
+        if (e.code() != ErrorCode::kTimeout && e.code() != ErrorCode::kFormat) throw;
+      }
+    }
+    check("refused_frames_keep_streaming_" + name, bad_refused >= wanted && recovered,
+          std::to_string(bad_refused) + " frame(s) with a value above " + std::to_string(expected_bits) +
+              " bits refused (kFormat; wanted " + std::to_string(wanted) + ", 3 x the camera's buffers), then " +
+              (recovered ? "the good frame came through bit-exact" : "no good frame in 5 s: the stream stalled"));
+  }
   int type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
   must(out.fd, VIDIOC_STREAMOFF, &type, "VIDIOC_STREAMOFF (output)");
   camera.stop();

@@ -430,8 +430,15 @@ Frame V4l2Camera::wait_frame(int timeout_ms) {
     const bool stale = mode_ == TriggerMode::kSoftware && !filter_.accept();
     const bool bad = (b.flags & V4L2_BUF_FLAG_ERROR) != 0;
     if (!stale && !bad) {
-      f.pixels = unpack_v4l2_mono(static_cast<const std::uint8_t*>(buffers_.at(b.index).start), b.bytesused,
-                                  format_, width_, height_, bytes_per_line_, bit_depth_);
+      try {
+        f.pixels = unpack_v4l2_mono(static_cast<const std::uint8_t*>(buffers_.at(b.index).start),
+                                    b.bytesused, format_, width_, height_, bytes_per_line_, bit_depth_);
+      } catch (...) {
+        // A frame the unpacking refuses goes back to the driver too, or the stream would run out of
+        // buffers after as many refusals as it has.
+        xioctl(VIDIOC_QBUF, &b, "VIDIOC_QBUF");
+        throw;
+      }
       f.bit_depth = bit_depth_;
       f.exposure_us = exposure_us_ > 0 ? exposure_us_ : 1;
       f.gain = gain_;
