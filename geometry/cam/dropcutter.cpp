@@ -8,6 +8,12 @@
 
 namespace appfab::cam {
 
+namespace {
+// A sample at the tool's radius counts as under the tool (the verifier's r <= R), also when rounding
+// puts it a hair outside: samples up to R + 1 nm are taken (the profile clamps r to R).
+double reach2(double R) { return (R + 1e-6) * (R + 1e-6); }
+}  // namespace
+
 DropCutter::DropCutter(const HeightMap& map, const Tool& tool, double floor_z_mm)
     : map_(map), tool_(tool), floor_(floor_z_mm) {
   map_.validate();
@@ -37,7 +43,7 @@ double DropCutter::tip_at(double x_mm, double y_mm) const {
     for (int i = i_lo; i <= i_hi; ++i) {
       const double dx = map_.x_mm(i) - x_mm;
       const double r2 = dx * dx + dy * dy;
-      if (r2 > R * R) continue;
+      if (r2 > reach2(R)) continue;
       const bool in = i >= 0 && j >= 0 && i < map_.nx && j < map_.ny;
       const double z = in ? static_cast<double>(map_.at(i, j)) : floor_;
       best = std::max(best, z - profile(std::sqrt(r2)));
@@ -67,7 +73,7 @@ std::vector<double> DropCutter::line(const Grid& g, double origin_v, double v_mm
   bool any = false;
   for (int r = r_lo; r <= r_hi; ++r) {
     const double dv = (r - vc) * p;
-    if (dv * dv > R * R) continue;
+    if (dv * dv > reach2(R)) continue;
     // Row buffer: buf[t] = z(r, i0 - K + t), the floor outside the map.
     const bool row_in = r >= 0 && r < g.nv;
     for (int t = 0; t < L + 2 * K; ++t) {
@@ -78,7 +84,7 @@ std::vector<double> DropCutter::line(const Grid& g, double origin_v, double v_mm
     for (int du = -K; du <= K; ++du) {
       const double du_mm = du * p - shift_mm;  // toolpoint at u(i) + shift, sample at u(i + du)
       const double d2 = dv * dv + du_mm * du_mm;
-      if (d2 > R * R) continue;
+      if (d2 > reach2(R)) continue;
       any = true;
       const float k = static_cast<float>(tool_.profile_mm(std::sqrt(d2)));
       const float* src = buf.data() + K + du;

@@ -118,6 +118,8 @@ nlohmann::json summary_json(const Plan& plan) {
           {"scallop_mm", s.scallop_mm},
           {"unreached_mm", s.unreached_mm},
           {"planning_pixel_mm", s.planning_pixel_mm},
+          {"cusp_fill_segments", s.cusp_fill_segments},
+          {"cusp_excess_mm", s.cusp_excess_mm},
           {"setup", setup_json(plan.setup)}};
 }
 

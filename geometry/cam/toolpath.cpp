@@ -5,6 +5,7 @@
 #include <limits>
 #include <sstream>
 
+#include "appfab/cam/cusp_fill.h"
 #include "appfab/cam/dropcutter.h"
 #include "appfab/cam/surface.h"
 #include "appfab/core/error.h"
@@ -157,6 +158,8 @@ class Builder {
       feed(p.x_mm, p.y_mm, p.z_mm, f);
     }
   }
+  bool empty() const { return moves_.empty(); }
+  const Move& last() const { return moves_.back(); }
   void retract() {
     if (!moves_.empty() && moves_.back().z_mm < safe_z_)
       rapid(moves_.back().x_mm, moves_.back().y_mm, safe_z_);
@@ -281,7 +284,13 @@ void subdivide(const DropCutter& dc, const Snap& snap, const Move& a, const Move
     step_if_below(dc, a, b, tol_mm, out);
     return;
   }
-  if (worst <= tol_mm) return;
+  if (worst <= tol_mm) {
+    // The points tried may lie off the segment (snapped to the output grid beside it) and miss a
+    // cliff between a and b: a height difference the profile's slope cannot give still steps.
+    const double len = std::hypot(b.x_mm - a.x_mm, b.y_mm - a.y_mm);
+    if (std::abs(b.z_mm - a.z_mm) > profile_slope(dc.tool()) * len + tol_mm) out.push_back(step_corner(a, b));
+    return;
+  }
   subdivide(dc, snap, a, best, tol_mm, depth - 1, out);
   out.push_back(best);
   subdivide(dc, snap, best, b, tol_mm, depth - 1, out);
@@ -304,39 +313,159 @@ struct Residual {
   double max_mm = 0, x_mm = 0, y_mm = 0;
 };
 
-// The best any toolpath with this tool can do: tips on every sample (and a tool radius around),
-// then the envelope env(s) = min over tips c within R of tip(c) + profile(|s - c|). Returns the
-// largest env - design over the map and where.
-Residual reach_residual(const DropCutter& dc) {
+// The largest env - design of the reachable envelope (cusp_fill.h) over the map, and where.
+Residual reach_residual(const DropCutter& dc, const ReachEnvelope& re) {
   const HeightMap& m = dc.map();
-  const Tool& t = dc.tool();
-  const double p = m.pixel_mm, R = t.radius_mm();
-  const int K = static_cast<int>(std::ceil(R / p));
-  const int W = m.nx + 2 * K, H = m.ny + 2 * K;
-  std::vector<float> tip(static_cast<std::size_t>(W) * H);
-  for (int j = -K; j < m.ny + K; ++j) {
-    const auto row = dc.line_x(m.y_mm(j), -K, m.nx + K - 1);
-    for (int i = 0; i < W; ++i) tip[static_cast<std::size_t>(j + K) * W + i] = static_cast<float>(row[i]);
-  }
-  std::vector<float> env(static_cast<std::size_t>(m.nx) * m.ny, std::numeric_limits<float>::infinity());
-  for (int dj = -K; dj <= K; ++dj)
-    for (int di = -K; di <= K; ++di) {
-      const double r = std::hypot(di * p, dj * p);
-      if (r > R) continue;
-      const float k = static_cast<float>(t.profile_mm(r));
-      for (int j = 0; j < m.ny; ++j) {
-        const float* src = tip.data() + static_cast<std::size_t>(j + K + dj) * W + K + di;
-        float* dst = env.data() + static_cast<std::size_t>(j) * m.nx;
-        for (int i = 0; i < m.nx; ++i) dst[i] = std::min(dst[i], src[i] + k);
-      }
-    }
   Residual res;
   for (int j = 0; j < m.ny; ++j)
     for (int i = 0; i < m.nx; ++i) {
-      const double d = env[static_cast<std::size_t>(j) * m.nx + i] - m.at(i, j);
+      const double d = re.env[static_cast<std::size_t>(j) * m.nx + i] - m.at(i, j);
       if (d > res.max_mm) res = {d, m.x_mm(i), m.y_mm(j)};
     }
   return res;
+}
+
+// One finishing line at `c` (y of a line along X, x of one along Y) over the map's columns (rows)
+// k0..k1, centres up to u_end: toolpoints every pixel / n_sub along the line (fast drop-cutter
+// lines, each shifted), placed on the output grid: dense enough that the straight moves between
+// them stay within a few micrometres of the exact tip height (a tip flat or ball riding over one
+// sample makes the tip height non-linear between samples). Also the unshifted-grid tips for the
+// cusp estimate (cusp_fill.h).
+struct LinePoints {
+  std::vector<Move> pts;
+  RasterLine est;
+};
+LinePoints raster_points(const DropCutter& dc, const Snap& snap, bool along_x, double c, int k0, int k1,
+                         double u_end, double output_step_mm) {
+  const HeightMap& design = dc.map();
+  const Tool& tool = dc.tool();
+  const double p = design.pixel_mm;
+  const int n_sub = std::max(1, static_cast<int>(std::ceil(p / 0.01 - 1e-9)));
+  const double u0 = along_x ? design.x_mm(k0) : design.y_mm(k0);
+  const double s0 = (along_x ? snap.x(u0) : snap.y(u0)) - u0;
+  std::vector<std::vector<double>> zq(static_cast<std::size_t>(n_sub));
+  std::vector<double> shift(static_cast<std::size_t>(n_sub));
+  for (int q = 0; q < n_sub; ++q) {
+    double sh = s0 + std::round(q * p / n_sub / output_step_mm) * output_step_mm;
+    if (sh >= p) sh -= p;  // stays inside (-p, p)
+    shift[static_cast<std::size_t>(q)] = sh;
+    zq[static_cast<std::size_t>(q)] = along_x ? dc.line_x(c, k0, k1, sh) : dc.line_y(c, k0, k1, sh);
+  }
+  LinePoints lp;
+  lp.est.across_mm = c, lp.est.k0 = k0, lp.est.shift_mm = shift[0];
+  for (int k = k0; k <= k1; ++k) {
+    const double u = (along_x ? design.x_mm(k) : design.y_mm(k)) + shift[0];
+    if (u > u_end + 1e-9) break;
+    lp.est.tip_mm.push_back(static_cast<float>(zq[0][static_cast<std::size_t>(k - k0)]));
+  }
+  std::vector<Move>& pts = lp.pts;
+  pts.reserve(zq[0].size() * static_cast<std::size_t>(n_sub));
+  for (int k = k0; k <= k1; ++k)
+    for (int q = 0; q < n_sub; ++q) {
+      const double u = (along_x ? design.x_mm(k) : design.y_mm(k)) + shift[static_cast<std::size_t>(q)];
+      if (u > u_end + 1e-9) continue;  // the boundary: centres stay in the region
+      const double z = zq[static_cast<std::size_t>(q)][static_cast<std::size_t>(k - k0)];
+      Move mv = along_x ? Move{MoveType::kFeed, u, c, z, tool.feed_mm_per_s}
+                        : Move{MoveType::kFeed, c, u, z, tool.feed_mm_per_s};
+      snap.apply(dc, mv);
+      if (pts.empty() || (pts.back().x_mm < mv.x_mm - 1e-12 || pts.back().y_mm < mv.y_mm - 1e-12))
+        pts.push_back(mv);
+    }
+  return lp;
+}
+
+// A drop-cutter path from `from` (the last move) to `to`, in XY first along X, then along Y (each
+// leg on an output-grid line, where refine's points lie on the move: a diagonal between two grid
+// points has none), points every half pixel, refined and simplified, cut after `from`; returns the
+// chord gouge of its simplification. Between the ends of two neighbouring zig-zag lines it is the
+// straight path across.
+double cut_link(const DropCutter& dc, const Snap& snap, const Move& from, const Move& to, double chord_tol_mm,
+                Builder& b, PlanSummary& sm) {
+  const Tool& tool = dc.tool();
+  std::vector<Move> path{from};
+  const auto leg = [&](double x0, double y0, double x1, double y1) {
+    const int n =
+        std::max(1, static_cast<int>(std::ceil(std::hypot(x1 - x0, y1 - y0) / (0.5 * dc.map().pixel_mm))));
+    for (int s = 1; s < n; ++s) {
+      const double x = x0 + (x1 - x0) * s / n, y = y0 + (y1 - y0) * s / n;
+      path.push_back({MoveType::kFeed, x, y, dc.tip_at(x, y), tool.feed_mm_per_s});
+    }
+  };
+  if (to.x_mm != from.x_mm && to.y_mm != from.y_mm) {
+    leg(from.x_mm, from.y_mm, to.x_mm, from.y_mm);
+    path.push_back({MoveType::kFeed, to.x_mm, from.y_mm, dc.tip_at(to.x_mm, from.y_mm), tool.feed_mm_per_s});
+    leg(to.x_mm, from.y_mm, to.x_mm, to.y_mm);
+  } else {
+    leg(from.x_mm, from.y_mm, to.x_mm, to.y_mm);
+  }
+  path.push_back(to);
+  for (std::size_t q = 1; q < path.size(); ++q) snap.apply(dc, path[q]);
+  path = refine(dc, snap, path, 0.5 * chord_tol_mm);
+  sm.points_before_simplify += static_cast<long>(path.size());
+  const auto kept = simplify(path, chord_tol_mm);
+  b.pass(std::vector<Move>(kept.begin() + 1, kept.end()), tool, true);
+  return chord_gouge(path, kept);
+}
+
+// Cusp fill (cusp_fill.h): segments of extra lines along the last raster direction where the lines
+// leave more than the scallop above the reachable envelope, each cut as a pass of its own (retract,
+// rapid, plunge), in up to 4 rounds (a round's segments join the estimate before the next round).
+// Returns the largest chord gouge of their simplification.
+double cut_cusp_fills(CuspEstimate& cusps, const DropCutter& dc, const Snap& snap, bool along_x,
+                      const Region& reg, const PlanOptions& opt, Builder& b, PlanSummary& sm) {
+  const HeightMap& d = dc.map();
+  const double p = d.pixel_mm, origin_u = along_x ? d.origin_x_mm : d.origin_y_mm;
+  const double u_end = along_x ? reg.x1 : reg.y1;
+  const auto [k_lo, k_hi] = sample_span(along_x ? reg.x0 : reg.y0, u_end, origin_u, p);
+  const auto snap_across = [&](double v) { return along_x ? snap.y(v) : snap.x(v); };
+  constexpr double kLinkMm = 5.0;
+  double gouge = 0;
+  for (int round = 0; round < 4; ++round) {
+    const auto segs = cusps.fills(along_x, sm.scallop_mm, snap_across);
+    if (segs.empty()) break;
+    std::vector<std::vector<Move>> lines;
+    for (const FillSegment& s : segs) {
+      auto [ka, kb] = sample_span(s.u0_mm, s.u1_mm, origin_u, p);
+      ka = std::max(ka, k_lo), kb = std::min(kb, k_hi);
+      if (kb < ka) continue;
+      LinePoints lp = raster_points(dc, snap, along_x, s.across_mm, ka, kb, u_end, opt.output_step_mm);
+      if (lp.pts.empty()) continue;
+      cusps.add(along_x, lp.est);
+      lines.push_back(step_cliffs(dc, lp.pts, 0.5 * opt.chord_tol_mm));
+    }
+    // Nearest segment next, from its nearer end; linked along the surface when it starts within
+    // link_mm of where the tool is (a retract and plunge costs more), else a pass of its own.
+    std::vector<bool> done(lines.size(), false);
+    for (std::size_t n = 0; n < lines.size(); ++n) {
+      const bool have = !b.empty() && b.last().type == MoveType::kFeed;
+      std::size_t best = 0;
+      bool flip = false;
+      double best_d = std::numeric_limits<double>::infinity();
+      for (std::size_t q = 0; q < lines.size() && have; ++q) {
+        if (done[q]) continue;
+        const double d0 =
+            std::hypot(lines[q].front().x_mm - b.last().x_mm, lines[q].front().y_mm - b.last().y_mm);
+        const double d1 =
+            std::hypot(lines[q].back().x_mm - b.last().x_mm, lines[q].back().y_mm - b.last().y_mm);
+        if (std::min(d0, d1) < best_d) best_d = std::min(d0, d1), best = q, flip = d1 < d0;
+      }
+      if (!have) best = n;  // none cut yet: in order
+      while (done[best]) ++best;
+      done[best] = true;
+      std::vector<Move>& pts = lines[best];
+      if (flip) std::reverse(pts.begin(), pts.end());
+      ++sm.cusp_fill_segments;
+      const bool link = have && best_d <= kLinkMm;
+      if (link) gouge = std::max(gouge, cut_link(dc, snap, b.last(), pts.front(), opt.chord_tol_mm, b, sm));
+      sm.points_before_simplify += static_cast<long>(pts.size());
+      const auto kept = simplify(pts, opt.chord_tol_mm);
+      gouge = std::max(gouge, chord_gouge(pts, kept));
+      b.pass(link ? std::vector<Move>(kept.begin() + 1, kept.end()) : kept, dc.tool(), link);
+    }
+  }
+  b.retract();
+  sm.cusp_excess_mm = cusps.max_excess_mm();
+  return gouge;
 }
 
 std::string fmt(double v) {
@@ -450,7 +579,8 @@ Plan plan_toolpath(const HeightMap& design_in, const Machine& machine, const Pla
 
   // The finishing tool's reach: features it cannot get into (narrower than its tip).
   const DropCutter finish_dc(design, tool, zmin);
-  const Residual reach = reach_residual(finish_dc);
+  const ReachEnvelope reach_env = reach_envelope(finish_dc);
+  const Residual reach = reach_residual(finish_dc, reach_env);
   if (reach.max_mm > opt.reach_tol_mm)
     throw Error(ErrorCode::kInvalidArgument,
                 "tool " + tool.spec() + " cannot reach a feature narrower than its tip at x = " +
@@ -525,6 +655,7 @@ Plan plan_toolpath(const HeightMap& design_in, const Machine& machine, const Pla
     const double R = tool.radius_mm();
     const Region reg{fx0 - R, fx1 + R, fy0 - R, fy1 + R};
     Builder b(op.moves, safe_z);
+    CuspEstimate cusps(finish_dc, reach_env);
     std::vector<bool> dirs;
     if (opt.raster != Raster::kY) dirs.push_back(true);
     if (opt.raster != Raster::kX) dirs.push_back(false);
@@ -535,60 +666,19 @@ Plan plan_toolpath(const HeightMap& design_in, const Machine& machine, const Pla
       const auto [k0, k1] = along_x ? sample_span(reg.x0, reg.x1, design.origin_x_mm, p)
                                     : sample_span(reg.y0, reg.y1, design.origin_y_mm, p);
       Progress prog(along_x ? "cam: finishing X" : "cam: finishing Y", across.size());
-      const int n_sub = std::max(1, static_cast<int>(std::ceil(p / 0.01 - 1e-9)));
       bool first = true;
       for (std::size_t l = 0; l < across.size(); ++l) {
         const double c = along_x ? snap.y(across[l]) : snap.x(across[l]);
-        // Toolpoints every pixel / n_sub along the line (fast drop-cutter lines, each shifted), placed
-        // on the output grid: dense enough that the straight moves between them stay within a few
-        // micrometres of the exact tip height (a tip flat or ball riding over one sample makes the
-        // tip height non-linear between samples).
-        const double u0 = along_x ? design.x_mm(k0) : design.y_mm(k0);
-        const double s0 = (along_x ? snap.x(u0) : snap.y(u0)) - u0;
-        std::vector<std::vector<double>> zq(static_cast<std::size_t>(n_sub));
-        std::vector<double> shift(static_cast<std::size_t>(n_sub));
-        for (int q = 0; q < n_sub; ++q) {
-          double sh = s0 + std::round(q * p / n_sub / opt.output_step_mm) * opt.output_step_mm;
-          if (sh >= p) sh -= p;  // stays inside (-p, p)
-          shift[static_cast<std::size_t>(q)] = sh;
-          zq[static_cast<std::size_t>(q)] =
-              along_x ? finish_dc.line_x(c, k0, k1, sh) : finish_dc.line_y(c, k0, k1, sh);
-        }
-        std::vector<Move> pts;
-        pts.reserve(zq[0].size() * static_cast<std::size_t>(n_sub));
-        for (int k = k0; k <= k1; ++k)
-          for (int q = 0; q < n_sub; ++q) {
-            const double u = (along_x ? design.x_mm(k) : design.y_mm(k)) + shift[static_cast<std::size_t>(q)];
-            if (u > (along_x ? reg.x1 : reg.y1) + 1e-9) continue;  // the boundary: centres stay in the region
-            const double z = zq[static_cast<std::size_t>(q)][static_cast<std::size_t>(k - k0)];
-            Move mv = along_x ? Move{MoveType::kFeed, u, c, z, tool.feed_mm_per_s}
-                              : Move{MoveType::kFeed, c, u, z, tool.feed_mm_per_s};
-            snap.apply(finish_dc, mv);
-            if (pts.empty() || (pts.back().x_mm < mv.x_mm - 1e-12 || pts.back().y_mm < mv.y_mm - 1e-12))
-              pts.push_back(mv);
-          }
+        LinePoints lp =
+            raster_points(finish_dc, snap, along_x, c, k0, k1, along_x ? reg.x1 : reg.y1, opt.output_step_mm);
+        if (opt.cusp_fill) cusps.add(along_x, lp.est);
+        std::vector<Move>& pts = lp.pts;
         if (l % 2 == 1) std::reverse(pts.begin(), pts.end());
         pts = step_cliffs(finish_dc, pts, 0.5 * opt.chord_tol_mm);
         if (!first) {
           // Zig-zag link: a drop-cutter path across from the previous line's end, at the boundary.
-          const Move& from = op.moves.back();
-          std::vector<Move> link;
-          const double c0 = along_x ? from.y_mm : from.x_mm;
-          const int n = std::max(1, static_cast<int>(std::ceil(std::abs(c - c0) / (0.5 * p))));
-          for (int s = 1; s < n; ++s) {
-            const double cc = c0 + (c - c0) * s / n;
-            const double x = along_x ? from.x_mm : cc, y = along_x ? cc : from.y_mm;
-            link.push_back({MoveType::kFeed, x, y, finish_dc.tip_at(x, y), tool.feed_mm_per_s});
-          }
-          link.push_back(pts.front());
-          std::vector<Move> with_from{from};
-          with_from.insert(with_from.end(), link.begin(), link.end());
-          for (std::size_t q = 1; q < with_from.size(); ++q) snap.apply(finish_dc, with_from[q]);
-          with_from = refine(finish_dc, snap, with_from, 0.5 * opt.chord_tol_mm);
-          plan.summary.points_before_simplify += static_cast<long>(with_from.size());
-          const auto kept = simplify(with_from, opt.chord_tol_mm);
-          gouge = std::max(gouge, chord_gouge(with_from, kept));
-          b.pass(std::vector<Move>(kept.begin() + 1, kept.end()), tool, true);
+          gouge = std::max(gouge, cut_link(finish_dc, snap, op.moves.back(), pts.front(), opt.chord_tol_mm, b,
+                                           plan.summary));
         }
         plan.summary.points_before_simplify += static_cast<long>(pts.size());
         const auto kept = simplify(pts, opt.chord_tol_mm);
@@ -600,6 +690,8 @@ Plan plan_toolpath(const HeightMap& design_in, const Machine& machine, const Pla
       prog.finish();
       b.retract();
     }
+    if (opt.cusp_fill)
+      gouge = std::max(gouge, cut_cusp_fills(cusps, finish_dc, snap, dirs.back(), reg, opt, b, plan.summary));
     plan.summary.max_gouge_mm = gouge;
     plan.operations.push_back(std::move(op));
   }

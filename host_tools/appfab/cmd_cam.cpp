@@ -45,7 +45,7 @@ struct PlanArgs {
                                     origin = "stock-corner", format, out, raster = "x", job = "appfab-cam";
   double stepover_mm = 0.2, stl_pixel_mm = 0.05, stepdown_mm = 2.0, allowance_mm = 0.3, clamp_mm = 0,
          chord_tol_mm = 0.002, reach_tol_mm = 0.1, safe_mm = 5.0;
-  bool json = false;
+  bool json = false, no_cusp_fill = false;
 };
 
 struct VerifyArgs {
@@ -73,6 +73,7 @@ void run_plan(const PlanArgs& a) {
   o.chord_tol_mm = a.chord_tol_mm;
   o.reach_tol_mm = a.reach_tol_mm;
   o.raster = cam::parse_raster(a.raster);
+  o.cusp_fill = !a.no_cusp_fill;
   const auto s = parse_triple(a.stock, "--stock-mm");
   o.stock.x_mm = s[0], o.stock.y_mm = s[1], o.stock.z_mm = s[2];
   o.stock.clamp_margin_mm = a.clamp_mm;
@@ -171,6 +172,9 @@ void register_cam(CLI::App& app, Globals&) {
   plan->add_option("--format", p.format, "rml | gcode (default: the machine's language)");
   plan->add_option("--out", p.out, "Toolpath file to write (its summary goes to <out>.json)")->required();
   plan->add_option("--raster", p.raster, "Finishing raster direction: x | y | both")->capture_default_str();
+  plan->add_flag("--no-cusp-fill", p.no_cusp_fill,
+                 "No extra finishing segments where the raster leaves more than the scallop above the "
+                 "reachable surface");
   plan->add_option("--stepdown-mm", p.stepdown_mm, "Roughing layer depth (mm)")->capture_default_str();
   plan->add_option("--allowance-mm", p.allowance_mm, "Roughing stock allowance (mm)")->capture_default_str();
   plan->add_option("--clamp-margin-mm", p.clamp_mm, "Band along the stock sides kept free for clamps (mm)")

@@ -18,6 +18,10 @@
 //   within chord_tol_mm of it, in XY and vertically). Lines are linked by a
 //   drop-cutter path along the boundary (zig-zag) or, between operations and layers, by retracting
 //   to safe Z (stock top + safe_clearance_mm), a rapid at safe Z, and a plunge at the plunge feed.
+//   Cusp fill (cusp_fill, on by default): after the raster, segments of extra lines along the last
+//   raster direction where the raster leaves more than scallop_mm above the surface the tool can
+//   reach (beside steps and walls parallel to the lines; cusp_fill.h), nearest first, linked along
+//   the surface (in X, then Y) when the next starts within 5 mm, else retract, rapid and plunge.
 //   Boundary: every tool centre stays inside the stock footprint shrunk by the tool radius and the
 //   clamping margin; a design that does not fit is an error.
 //   Resolution: between samples a tool sinks by its profile at the nearest sample (up to pixel/√2
@@ -68,6 +72,9 @@ struct PlanOptions {
   double reach_tol_mm = 0.1;     // unreachable-feature threshold (see contract)
   double max_dip_mm = 0.002;     // a coarser map is resampled (see contract)
   Raster raster = Raster::kX;
+  // Extra line segments along the last raster direction where the raster leaves more than
+  // scallop_mm above the reachable surface (cusp_fill.h); summary.cusp_fill_segments counts them.
+  bool cusp_fill = true;
   // The output's coordinate step (RML-1: 0.01 mm, G-code: 0.001 mm). Toolpoints are placed on this
   // grid in the output frame and their tip heights computed there, so the writers' rounding moves no
   // point sideways (Z is rounded upwards, away from the design).
@@ -112,6 +119,8 @@ struct PlanSummary {
   double unreached_mm = 0;  // largest residual the finishing tool leaves where it cannot reach
   long points_before_simplify = 0;
   double planning_pixel_mm = 0;  // the height map's pixel the drop-cutter worked on
+  long cusp_fill_segments = 0;   // extra finishing segments (PlanOptions::cusp_fill)
+  double cusp_excess_mm = 0;     // the planner's estimate of max (cut - reachable) after them (0: not run)
 };
 
 struct Plan {
