@@ -138,7 +138,7 @@ TEST(DropCutter, TileSkippingTipEqualsEveryTipBitForBit) {
           for (int j = -60; j < m->ny + 60; ++j)
             for (int i = -60; i < m->nx + 60; ++i) {
               const double dx = m->x_mm(i) - x, dy = m->y_mm(j) - y, r2 = dx * dx + dy * dy;
-              if (r2 > R * R) continue;
+              if (r2 > (R + 1e-6) * (R + 1e-6)) continue;  // samples at R count (up to 1 nm beyond)
               const bool in = i >= 0 && j >= 0 && i < m->nx && j < m->ny;
               all = std::max(all, (in ? static_cast<double>(m->at(i, j)) : floor) - prof(std::sqrt(r2)));
             }
