@@ -266,15 +266,24 @@ std::vector<Move> step_cliffs(const DropCutter& dc, const std::vector<Move>& pts
 // tip at its quarter points; where its chord passes more than tol_mm below one, both ends are raised
 // by the shortfall (raising a point never gouges; the segment before it only rises too). What is
 // left between quarter points is at most k h / 16.
-void lift_chords(const DropCutter& dc, std::vector<Move>& pts, double tol_mm) {
+// fixed_first: the first point is already cut (a link from the previous pass): only the second
+// point of the first segment is raised, by enough to lift the chord at every quarter point.
+void lift_chords(const DropCutter& dc, std::vector<Move>& pts, double tol_mm, bool fixed_first = false) {
   for (std::size_t k = 0; k + 1 < pts.size(); ++k) {
     Move &a = pts[k], &b = pts[k + 1];
     if (a.x_mm == b.x_mm && a.y_mm == b.y_mm) continue;
-    double short_mm = 0;
-    for (double t : {0.25, 0.5, 0.75})
-      short_mm = std::max(short_mm, dc.tip_at(a.x_mm + t * (b.x_mm - a.x_mm), a.y_mm + t * (b.y_mm - a.y_mm)) -
-                                        (a.z_mm + t * (b.z_mm - a.z_mm)));
-    if (short_mm > tol_mm) a.z_mm += short_mm, b.z_mm += short_mm;
+    double short_mm = 0, b_only_mm = 0;
+    for (double t : {0.25, 0.5, 0.75}) {
+      const double sh = dc.tip_at(a.x_mm + t * (b.x_mm - a.x_mm), a.y_mm + t * (b.y_mm - a.y_mm)) -
+                        (a.z_mm + t * (b.z_mm - a.z_mm));
+      short_mm = std::max(short_mm, sh);
+      b_only_mm = std::max(b_only_mm, sh / t);
+    }
+    if (short_mm <= tol_mm) continue;
+    if (k == 0 && fixed_first)
+      b.z_mm += b_only_mm;
+    else
+      a.z_mm += short_mm, b.z_mm += short_mm;
   }
 }
 
@@ -421,6 +430,7 @@ double cut_link(const DropCutter& dc, const Snap& snap, const Move& from, const 
   path.push_back(to);
   for (std::size_t q = 1; q < path.size(); ++q) snap.apply(dc, path[q]);
   path = refine(dc, snap, path, 0.5 * chord_tol_mm);
+  lift_chords(dc, path, 0.5 * chord_tol_mm, true);
   sm.points_before_simplify += static_cast<long>(path.size());
   const auto kept = simplify(path, chord_tol_mm);
   b.pass(std::vector<Move>(kept.begin() + 1, kept.end()), tool, true);
