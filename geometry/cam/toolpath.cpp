@@ -9,6 +9,7 @@
 #include "appfab/cam/surface.h"
 #include "appfab/core/error.h"
 #include "appfab/core/progress.h"
+#include "toolpath_internal.h"
 
 namespace appfab::cam {
 
@@ -114,11 +115,7 @@ double estimate_seconds(const std::vector<Move>& moves, const Machine& m, const 
   return t;
 }
 
-namespace {
-
-struct Region {  // tool-centre region, model frame
-  double x0, x1, y0, y1;
-};
+namespace detail {
 
 // Indices of the map's sample columns whose centres lie in [lo, hi] (may extend beyond the map).
 std::pair<int, int> sample_span(double lo, double hi, double origin, double p) {
@@ -133,39 +130,6 @@ std::vector<double> line_positions(double lo, double hi, double step) {
   if (hi - v.back() > 1e-9) v.push_back(hi);
   return v;
 }
-
-class Builder {
- public:
-  Builder(std::vector<Move>& moves, double safe_z) : moves_(moves), safe_z_(safe_z) {}
-  void rapid(double x, double y, double z) { moves_.push_back({MoveType::kRapid, x, y, z, 0}); }
-  void feed(double x, double y, double z, double f) { moves_.push_back({MoveType::kFeed, x, y, z, f}); }
-  // Retract, rapid at safe Z, plunge to the first point; then cut along the polyline.
-  void pass(const std::vector<Move>& pts, const Tool& tool, bool link_from_previous) {
-    if (pts.empty()) return;
-    if (!link_from_previous) {
-      retract();
-      rapid(pts.front().x_mm, pts.front().y_mm, safe_z_);
-      feed(pts.front().x_mm, pts.front().y_mm, pts.front().z_mm, tool.plunge_mm_per_s);
-    }
-    for (std::size_t k = link_from_previous ? 0 : 1; k < pts.size(); ++k) {
-      const Move& p = pts[k];
-      const double dz = p.z_mm - (moves_.empty() ? p.z_mm : moves_.back().z_mm);
-      const double dxy =
-          moves_.empty() ? 0 : std::hypot(p.x_mm - moves_.back().x_mm, p.y_mm - moves_.back().y_mm);
-      // Mostly-downward moves go at the plunge feed.
-      const double f = (dz < 0 && -dz > dxy) ? tool.plunge_mm_per_s : tool.feed_mm_per_s;
-      feed(p.x_mm, p.y_mm, p.z_mm, f);
-    }
-  }
-  void retract() {
-    if (!moves_.empty() && moves_.back().z_mm < safe_z_)
-      rapid(moves_.back().x_mm, moves_.back().y_mm, safe_z_);
-  }
-
- private:
-  std::vector<Move>& moves_;
-  double safe_z_;
-};
 
 // Largest amount by which the chords of `kept` pass below the exact points `all` (a gouge of the
 // simplification); both are in path order along one line.
@@ -188,21 +152,6 @@ double chord_gouge(const std::vector<Move>& all, const std::vector<Move>& kept) 
   }
   return worst;
 }
-
-// Puts model-frame XY on the output's coordinate grid (output = model - offset).
-struct Snap {
-  double step = 0.001, off_x = 0, off_y = 0;
-  double x(double v) const { return std::round((v - off_x) / step) * step + off_x; }
-  double y(double v) const { return std::round((v - off_y) / step) * step + off_y; }
-  // Snaps a toolpoint; recomputes its tip height when it moved.
-  void apply(const DropCutter& dc, Move& m) const {
-    const double sx = x(m.x_mm), sy = y(m.y_mm);
-    if (std::abs(sx - m.x_mm) > 1e-12 || std::abs(sy - m.y_mm) > 1e-12) {
-      m.x_mm = sx, m.y_mm = sy;
-      m.z_mm = dc.tip_at(sx, sy);
-    }
-  }
-};
 
 // Where the straight move a -> b passes more than tol_mm below the exact tip height between them (a
 // tip height that falls off a cliff between two neighbouring grid points: past a wall taller than
@@ -346,7 +295,9 @@ std::string fmt(double v) {
   return o.str();
 }
 
-}  // namespace
+}  // namespace detail
+
+using namespace detail;
 
 Plan plan_toolpath(const HeightMap& design_in, const Machine& machine, const PlanOptions& opt) {
   design_in.validate();
@@ -461,13 +412,9 @@ Plan plan_toolpath(const HeightMap& design_in, const Machine& machine, const Pla
   plan.summary.scallop_mm = tool.scallop_height_mm(opt.stepover_mm);
 
   // Roughing.
+  ShankGuard guard;  // filled by the roughing for a V-bit (roughing.cpp)
   if (opt.rough) {
-    Operation op{"rough", opt.rough_tool, {}};
-    const Tool& rt = opt.rough_tool;
-    Tool offset_tool = rt;
-    offset_tool.diameter_mm = rt.diameter_mm + 2 * opt.allowance_mm;
-    const DropCutter rdc(design, offset_tool, zmin);
-    const double Rr = rt.radius_mm();
+    const double Rr = opt.rough_tool.radius_mm();
     // Clear everything the finishing tool reaches (its centres go R beyond the map, its radius R
     // further, and a sample more), within the stock less the clamping band: a V-bit meeting uncut
     // stock there would bury its shank. The outermost rows stand off the map by more than the
@@ -478,45 +425,7 @@ Plan plan_toolpath(const HeightMap& design_in, const Machine& machine, const Pla
     const double My = sy0 + opt.stock.y_mm - opt.stock.clamp_margin_mm - Rr;
     const Region reg{std::max(mx, fx0 - ext), std::min(Mx, fx1 + ext), std::max(my, fy0 - ext),
                      std::min(My, fy1 + ext)};
-    const double step = opt.rough_stepover_mm > 0 ? opt.rough_stepover_mm : 0.4 * rt.diameter_mm;
-    const auto ys = line_positions(reg.y0, reg.y1, step);
-    const auto [i0, i1] = sample_span(reg.x0, reg.x1, design.origin_x_mm, p);
-    std::vector<std::vector<double>> zr;
-    for (double y : ys) {
-      auto row = rdc.line_x(y, i0, i1);
-      for (double& z : row) z += opt.allowance_mm;
-      zr.push_back(std::move(row));
-    }
-    const double z_last = zmin + opt.allowance_mm;
-    Builder b(op.moves, safe_z);
-    Progress prog("cam: roughing", 0);
-    for (double z_prev = z_top; z_prev > z_last + 1e-9;) {
-      const double z_layer = std::max(z_last, z_prev - opt.stepdown_mm);
-      for (std::size_t l = 0; l < ys.size(); ++l) {
-        std::vector<Move> run;
-        auto flush = [&] {
-          if (run.empty()) return;
-          const auto kept = simplify(run, opt.chord_tol_mm);
-          plan.summary.points_before_simplify += static_cast<long>(run.size());
-          b.pass(kept, rt, false);
-          run.clear();
-        };
-        for (int i = i0; i <= i1; ++i) {
-          const double zc = zr[l][static_cast<std::size_t>(i - i0)];
-          if (zc < z_prev - 1e-9)
-            run.push_back({MoveType::kFeed, snap.x(design.x_mm(i)), snap.y(ys[l]), std::max(z_layer, zc),
-                           rt.feed_mm_per_s});
-          else
-            flush();
-        }
-        flush();
-      }
-      z_prev = z_layer;
-      prog.advance();
-    }
-    b.retract();
-    prog.finish();
-    plan.operations.push_back(std::move(op));
+    plan.operations.push_back(plan_roughing(design, opt, snap, reg, z_top, zmin, safe_z, plan.summary, &guard));
   }
 
   // Finishing raster.
@@ -567,6 +476,7 @@ Plan plan_toolpath(const HeightMap& design_in, const Machine& machine, const Pla
             if (pts.empty() || (pts.back().x_mm < mv.x_mm - 1e-12 || pts.back().y_mm < mv.y_mm - 1e-12))
               pts.push_back(mv);
           }
+        if (!guard.empty()) guard.raise(pts);  // no stock above the V-bit's cone
         if (l % 2 == 1) std::reverse(pts.begin(), pts.end());
         pts = step_cliffs(finish_dc, pts, 0.5 * opt.chord_tol_mm);
         if (!first) {
@@ -585,6 +495,7 @@ Plan plan_toolpath(const HeightMap& design_in, const Machine& machine, const Pla
           with_from.insert(with_from.end(), link.begin(), link.end());
           for (std::size_t q = 1; q < with_from.size(); ++q) snap.apply(finish_dc, with_from[q]);
           with_from = refine(finish_dc, snap, with_from, 0.5 * opt.chord_tol_mm);
+          if (!guard.empty()) guard.raise(with_from);
           plan.summary.points_before_simplify += static_cast<long>(with_from.size());
           const auto kept = simplify(with_from, opt.chord_tol_mm);
           gouge = std::max(gouge, chord_gouge(with_from, kept));

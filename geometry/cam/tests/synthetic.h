@@ -45,6 +45,23 @@ inline HeightMap cap_surface(double w_mm, double p, double z0, double Rs, double
   return m;
 }
 
+// Vertical walls facing every direction on a floor z0 (an 8 mm square map): a round boss (radius
+// 1.5 mm, centred at (2.3, 2.3)) and a 2.8 x 1.2 mm block turned 30 degrees (centred at (5.6, 5.6)),
+// both z0 + h high.
+inline HeightMap towers_surface(double p, double z0, double h) {
+  const int n = static_cast<int>(std::lround(8.0 / p));
+  HeightMap m(n, n, p, 0, 0, static_cast<float>(z0));
+  const double c = std::cos(3.14159265358979323846 / 6), s = std::sin(3.14159265358979323846 / 6);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const double x = m.x_mm(i), y = m.y_mm(j);
+      const double u = c * (x - 5.6) + s * (y - 5.6), v = -s * (x - 5.6) + c * (y - 5.6);
+      if (std::hypot(x - 2.3, y - 2.3) <= 1.5 || (std::abs(u) <= 1.4 && std::abs(v) <= 0.6))
+        m.at(i, j) = static_cast<float>(z0 + h);
+    }
+  return m;
+}
+
 // Roughing with `rough` (a flat end mill), then finishing with `tool`, on a square stock.
 inline PlanOptions rough_finish_options(const std::string& tool, const std::string& rough, double stepover_mm,
                                         double stock_xy_mm, double stock_z_mm, double output_step_mm) {

@@ -114,15 +114,34 @@ TEST(Plan, RoughingLayersStayAboveTheAllowance) {
   double zlow = 1e9;
   for (const auto& mv : plan.operations[0].moves) zlow = std::min(zlow, mv.z_mm);
   EXPECT_NEAR(zlow, 1.0 + 0.3, 1e-5);  // the last layer: floor + allowance
-  // No roughing point closer than the allowance to the surface below it (flat tool, vertical).
+  // No roughing point closer than the allowance to the surface below it (flat tool, vertical),
+  // except where the V-bit would meet that allowance above its cone: there (the mesa's rim, 4 mm
+  // above the floor, taller than the 3.5 mm cone) it may cut down to the surface, never below. The
+  // V-bit's tip is nowhere below the design within R_rough + R_vbit + 3 samples of the point (less
+  // its profile at p / sqrt(2): the tip stands on the nearest sample at the least).
+  const double cone = o.tool.cutting_length_mm();
+  const int reach = static_cast<int>(std::ceil((1.5 + 1.0) / 0.1)) + 3;
+  int kept = 0, cut_to_surface = 0;
   for (const auto& mv : plan.operations[0].moves) {
     if (mv.type != MoveType::kFeed) continue;
     const int i = static_cast<int>(std::floor(mv.x_mm / 0.1)),
               j = static_cast<int>(std::floor(mv.y_mm / 0.1));
     if (i >= 0 && j >= 0 && i < m.nx && j < m.ny) {
-      EXPECT_GE(mv.z_mm, m.at(i, j) + 0.3 - 1e-4);
+      float lo = 1.0f;  // the floor outside the map
+      for (int b = j - reach; b <= j + reach; ++b)
+        for (int a = i - reach; a <= i + reach; ++a)
+          if (a >= 0 && b >= 0 && a < m.nx && b < m.ny) lo = std::min(lo, m.at(a, b));
+      if (lo + cone - o.tool.profile_mm(0.1 / std::sqrt(2.0)) >= m.at(i, j) + 0.3) {
+        EXPECT_GE(mv.z_mm, m.at(i, j) + 0.3 - 1e-4);
+        ++kept;
+      } else {
+        EXPECT_GE(mv.z_mm, m.at(i, j) - 1e-4);
+        ++cut_to_surface;
+      }
     }
   }
+  EXPECT_GT(kept, 0);
+  EXPECT_GT(cut_to_surface, 0);
 }
 
 TEST(Plan, BadInputsAreClearErrors) {

@@ -333,27 +333,37 @@ TEST(Verify, NoGougeWhereTheToolDropsOffACliffAtTheMapEdge) {
     vo.max_violations_listed = 100000;
     const auto rep = verify_toolpath(path, mc, {"flat:1", "vbit:30:0.1:2"}, m, vo);
     EXPECT_LT(rep.max_gouge_mm, 0.01) << path << " at " << rep.gouge_x_mm << ", " << rep.gouge_y_mm;
-    // The roughing leaves stock beside the wall (its allowance, the allowance-offset flat end's, and
-    // ledges along the walls parallel to its rows, up to its 0.4 mm step-over wide), up to 5.3 mm
-    // tall, which a V-bit whose tip has dropped to the floor past the wall meets above its 3.5 mm
-    // cone; and the allowance on the wall's rim, which the cone's rim touches. The verifier reports
-    // the shank rubbing there, with where: on the rim samples or at most allowance + step-over
-    // outside, by at most the stock's top (block + allowance) less the floor and the cone (an open
-    // planner limitation: no pass clears that stock from the top down); nothing else may be wrong.
-    const double cone = parse_tool("vbit:30:0.1:2").cutting_length_mm();
-    for (const auto& v : rep.violations) {
-      double rub = 0, x = 0, y = 0;
-      ASSERT_EQ(std::sscanf(v.c_str(), "line %*d: material %lf mm above the tool's cutting length (%*f mm) at x %lf, y %lf",
-                            &rub, &x, &y),
-                3)
-          << v;
-      EXPECT_NE(v.find("the shank rubs"), std::string::npos) << v;
-      const double out = std::max({-x, x - 4.0, -y, y - 4.0});  // distance outside the block (map)
-      EXPECT_GT(out, -0.05) << v;  // the rim samples stand 0.025 mm inside
-      EXPECT_LT(out, o.allowance_mm + 0.4 + 0.05) << v;
-      EXPECT_LT(rub, 6.0 + o.allowance_mm - 1.0 - cone + 1e-3) << v;
-    }
-    EXPECT_EQ(rep.violation_count, static_cast<long>(rep.violations.size()));
+    // The roughing takes the stock beside the wall and on its rim (roughing.cpp): the V-bit, whose
+    // tip drops to the floor past the wall, meets nothing above its cone.
+    std::string listed;
+    for (const auto& v : rep.violations) listed += v + "\n";
+    EXPECT_EQ(rep.violation_count, 0) << path << "\n" << listed;
+
+  }
+}
+
+TEST(Verify, NoShankRubBesideWallsTallerThanTheConeInAnyDirection) {
+  // A round boss and a block turned 30 degrees, 5 mm above the floor: walls taller than the
+  // 30-degree V-bit's 3.5 mm cone, facing every direction, not only along the roughing rows. A
+  // V-bit past such a wall has its tip on the floor and its shank beside the wall, so whatever the
+  // flat end leaves there (its allowance beside the wall, ledges between its rows, allowance on the
+  // rim) the shank meets: planned by d54a890 the verifier found 164 (G-code) and 175 (RML-1)
+  // shank rubs here, up to 1.75 mm (block + allowance - floor - cone: stock the roughing never cut).
+  const HeightMap m = testing::towers_surface(0.05, 1.0, 5.0);
+  for (const Language lang : {Language::kGcode, Language::kRml1}) {
+    const bool rml = lang == Language::kRml1;
+    const Machine mc = load_machine(rml ? "roland-egx600" : "generic-gcode");
+    PlanOptions o = testing::rough_finish_options("vbit:30:0.1:2", "flat:1", 0.3, 14, 7, rml ? 0.01 : 0.001);
+    o.reach_tol_mm = 10;  // the gaps between the towers are narrower than the V-bit reaches into
+    const std::string path = temp_dir("towers") + (rml ? "/towers.rml" : "/towers.nc");
+    write_plan(plan_toolpath(m, mc, o), path, lang);
+    VerifyOptions vo;
+    vo.max_violations_listed = 20;
+    const auto rep = verify_toolpath(path, mc, {"flat:1", "vbit:30:0.1:2"}, m, vo);
+    std::string listed;
+    for (const auto& v : rep.violations) listed += v + "\n";
+    EXPECT_EQ(rep.violation_count, 0) << path << "\n" << listed;
+    EXPECT_LT(rep.max_gouge_mm, 0.01) << path << " at " << rep.gouge_x_mm << ", " << rep.gouge_y_mm;
   }
 }
 

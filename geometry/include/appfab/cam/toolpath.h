@@ -9,9 +9,13 @@
 //   Origins (Origin): kModel writes model coordinates unchanged; kStockCorner puts (0, 0) at the
 //   stock's min-x/min-y corner and kStockCentre at its centre, both with Z = 0 at the stock top
 //   (negative into the material). Moves are kept in the model frame; to_output() converts.
-//   Operations. Roughing (optional): a flat end mill in step-down layers from the stock top,
-//   leaving `allowance_mm` on the design (a flat tool of radius R + allowance lifted by the
-//   allowance: it keeps >= allowance from the surface in every direction). Finishing: raster lines
+//   Operations. Roughing (optional; roughing.cpp): a flat end mill in step-down layers from the
+//   stock top, rows along X and a contour pass per layer along the boundary of the region its
+//   centre can go down to, leaving `allowance_mm` on the design vertically and half a map pixel
+//   sideways (a flat tool of radius R + pixel / 2 lifted by the allowance); with a V-bit
+//   finishing tool, no vertical allowance where the V-bit could meet it above its cone (a tall
+//   wall's rim), and finishing toolpoints are lifted where the roughing may have left stock above
+//   the V-bit's cone within its radius (no shank rub). Finishing: raster lines
 //   in X, Y or both at `stepover_mm`, toolpoints every pixel / ceil(pixel / 0.01 mm) along each
 //   line on the output's coordinate grid, tip heights from the exact drop-cutter (dropcutter.h);
 //   each line's points are simplified (a point is dropped when the chord that replaces it passes
