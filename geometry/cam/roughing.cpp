@@ -43,7 +43,8 @@ struct Padded {
 
 // out[k] = op over src[k .. k + 2w] for k < n (src holds n + 2w values); van Herk / Gil-Werman.
 template <class Op>
-void sliding(const float* src, int n, int w, float* out, Op op, std::vector<float>& g, std::vector<float>& h) {
+void sliding(const float* src, int n, int w, float* out, Op op, std::vector<float>& g,
+             std::vector<float>& h) {
   const int len = n + 2 * w, B = 2 * w + 1;
   g.resize(static_cast<std::size_t>(len)), h.resize(static_cast<std::size_t>(len));
   for (int k = 0; k < len; ++k) g[k] = k % B == 0 ? src[k] : op(g[k - 1], src[k]);
@@ -57,8 +58,10 @@ struct NodeGrid {
   std::vector<float> v;
   float at(int i, int j) const { return v[static_cast<std::size_t>(j - j0) * w + (i - i0)]; }
   float nearest(const HeightMap& m, double x, double y) const {
-    const int i = std::clamp(static_cast<int>(std::lround((x - m.origin_x_mm) / m.pixel_mm - 0.5)), i0, i0 + w - 1);
-    const int j = std::clamp(static_cast<int>(std::lround((y - m.origin_y_mm) / m.pixel_mm - 0.5)), j0, j0 + h - 1);
+    const int i =
+        std::clamp(static_cast<int>(std::lround((x - m.origin_x_mm) / m.pixel_mm - 0.5)), i0, i0 + w - 1);
+    const int j =
+        std::clamp(static_cast<int>(std::lround((y - m.origin_y_mm) / m.pixel_mm - 0.5)), j0, j0 + h - 1);
     return at(i, j);
   }
 };
@@ -89,7 +92,8 @@ NodeGrid flat_tip_grid(const Padded& d, double rho, int i0, int i1, int j0, int 
 NodeGrid square_min_grid(const Padded& d, int r, float add_mm, int i0, int i1, int j0, int j1) {
   NodeGrid g{i0, j0, i1 - i0 + 1, j1 - j0 + 1, {}};
   const int H = g.h + 2 * r;
-  std::vector<float> rows(static_cast<std::size_t>(H) * g.w), src, col(static_cast<std::size_t>(H)), out, ga, ha;
+  std::vector<float> rows(static_cast<std::size_t>(H) * g.w), src, col(static_cast<std::size_t>(H)), out, ga,
+      ha;
   auto mn = [](float a, float b) { return std::min(a, b); };
   src.resize(static_cast<std::size_t>(g.w + 2 * r));
   for (int t = 0; t < H; ++t) {
@@ -99,9 +103,11 @@ NodeGrid square_min_grid(const Padded& d, int r, float add_mm, int i0, int i1, i
   g.v.resize(static_cast<std::size_t>(g.w) * g.h);
   out.resize(static_cast<std::size_t>(g.h));
   for (int i = 0; i < g.w; ++i) {
-    for (int t = 0; t < H; ++t) col[static_cast<std::size_t>(t)] = rows[static_cast<std::size_t>(t) * g.w + i];
+    for (int t = 0; t < H; ++t)
+      col[static_cast<std::size_t>(t)] = rows[static_cast<std::size_t>(t) * g.w + i];
     sliding(col.data(), g.h, r, out.data(), mn, ga, ha);
-    for (int j = 0; j < g.h; ++j) g.v[static_cast<std::size_t>(j) * g.w + i] = out[static_cast<std::size_t>(j)] + add_mm;
+    for (int j = 0; j < g.h; ++j)
+      g.v[static_cast<std::size_t>(j) * g.w + i] = out[static_cast<std::size_t>(j)] + add_mm;
   }
   return g;
 }
@@ -152,8 +158,10 @@ class Rougher {
   ShankGuard guard(const std::vector<Move>& moves, double z_top) const {
     const double Rv = opt_.tool.radius_mm(), Rr = opt_.rough_tool.radius_mm();
     const double exact = Rv + std::max(0.01, 0.5 * p_) + 1e-3, wide = exact + p_;
-    const auto [gi0, gi1] = sample_span(m_.origin_x_mm - Rv, m_.origin_x_mm + m_.width_mm() + Rv, m_.origin_x_mm, p_);
-    const auto [gj0, gj1] = sample_span(m_.origin_y_mm - Rv, m_.origin_y_mm + m_.height_mm() + Rv, m_.origin_y_mm, p_);
+    const auto [gi0, gi1] =
+        sample_span(m_.origin_x_mm - Rv, m_.origin_x_mm + m_.width_mm() + Rv, m_.origin_x_mm, p_);
+    const auto [gj0, gj1] =
+        sample_span(m_.origin_y_mm - Rv, m_.origin_y_mm + m_.height_mm() + Rv, m_.origin_y_mm, p_);
     const int K = static_cast<int>(std::ceil(wide / p_)) + 1;
     const int si0 = gi0 - K, sj0 = gj0 - K;
     HeightMap S(gi1 - gi0 + 1 + 2 * K, gj1 - gj0 + 1 + 2 * K, p_, m_.origin_x_mm + si0 * p_,
@@ -164,10 +172,14 @@ class Rougher {
       // The writer rounds Z up to the output step.
       const float z = static_cast<float>(std::max(a.z_mm, b.z_mm) + opt_.output_step_mm);
       if (b.type != MoveType::kFeed || z >= z_top) continue;
-      const int i0 = std::max(0, static_cast<int>(std::floor((std::min(a.x_mm, b.x_mm) - Rr - S.origin_x_mm) / p_ - 0.5)));
-      const int i1 = std::min(S.nx - 1, static_cast<int>(std::ceil((std::max(a.x_mm, b.x_mm) + Rr - S.origin_x_mm) / p_ - 0.5)));
-      const int j0 = std::max(0, static_cast<int>(std::floor((std::min(a.y_mm, b.y_mm) - Rr - S.origin_y_mm) / p_ - 0.5)));
-      const int j1 = std::min(S.ny - 1, static_cast<int>(std::ceil((std::max(a.y_mm, b.y_mm) + Rr - S.origin_y_mm) / p_ - 0.5)));
+      const int i0 = std::max(
+          0, static_cast<int>(std::floor((std::min(a.x_mm, b.x_mm) - Rr - S.origin_x_mm) / p_ - 0.5)));
+      const int i1 = std::min(
+          S.nx - 1, static_cast<int>(std::ceil((std::max(a.x_mm, b.x_mm) + Rr - S.origin_x_mm) / p_ - 0.5)));
+      const int j0 = std::max(
+          0, static_cast<int>(std::floor((std::min(a.y_mm, b.y_mm) - Rr - S.origin_y_mm) / p_ - 0.5)));
+      const int j1 = std::min(
+          S.ny - 1, static_cast<int>(std::ceil((std::max(a.y_mm, b.y_mm) + Rr - S.origin_y_mm) / p_ - 0.5)));
       const double dx = b.x_mm - a.x_mm, dy = b.y_mm - a.y_mm, L2 = dx * dx + dy * dy;
       for (int j = j0; j <= j1; ++j)
         for (int i = i0; i <= i1; ++i) {
@@ -177,12 +189,14 @@ class Rougher {
           if (ex * ex + ey * ey <= r2) S.at(i, j) = std::min(S.at(i, j), z);
         }
     }
-    const NodeGrid top = flat_tip_grid(Padded{S, static_cast<float>(z_top)}, wide, gi0 - si0, gi1 - si0, gj0 - sj0, gj1 - sj0);
+    const NodeGrid top =
+        flat_tip_grid(Padded{S, static_cast<float>(z_top)}, wide, gi0 - si0, gi1 - si0, gj0 - sj0, gj1 - sj0);
     ShankGuard g;
     g.z_top_mm = z_top, g.radius_mm = exact;
     g.cone_mm = opt_.tool.cutting_length_mm() - opt_.chord_tol_mm;
     g.coarse = HeightMap(top.w, top.h, p_, m_.origin_x_mm + gi0 * p_, m_.origin_y_mm + gj0 * p_);
-    for (std::size_t k = 0; k < top.v.size(); ++k) g.coarse.z_mm[k] = top.v[k] - static_cast<float>(g.cone_mm);
+    for (std::size_t k = 0; k < top.v.size(); ++k)
+      g.coarse.z_mm[k] = top.v[k] - static_cast<float>(g.cone_mm);
     g.S = std::move(S);
     return g;
   }
@@ -190,9 +204,11 @@ class Rougher {
   Operation run(double z_top, double zmin, double safe_z, PlanSummary& sm) {
     Operation op{"rough", opt_.rough_tool, {}};
     Builder b(op.moves, safe_z);
-    const double step = opt_.rough_stepover_mm > 0 ? opt_.rough_stepover_mm : 0.4 * opt_.rough_tool.diameter_mm;
+    const double step =
+        opt_.rough_stepover_mm > 0 ? opt_.rough_stepover_mm : 0.4 * opt_.rough_tool.diameter_mm;
     std::vector<double> ys;
-    for (double y : line_positions(reg_.y0, reg_.y1, step)) ys.push_back(inside(y, reg_.y0, reg_.y1, snap_.off_y));
+    for (double y : line_positions(reg_.y0, reg_.y1, step))
+      ys.push_back(inside(y, reg_.y0, reg_.y1, snap_.off_y));
     const std::vector<double> xs = grid_positions(reg_.x0, reg_.x1, snap_.off_x);
     std::vector<std::vector<double>> zr(ys.size());
     for (std::size_t l = 0; l < ys.size(); ++l)
@@ -206,7 +222,8 @@ class Rougher {
         for (std::size_t k = 0; k < xs.size(); ++k) {
           const double zc = zr[l][k];
           if (zc < z_prev - 1e-9)
-            pass.push_back({MoveType::kFeed, xs[k], ys[l], std::max(z_layer, zc), opt_.rough_tool.feed_mm_per_s});
+            pass.push_back(
+                {MoveType::kFeed, xs[k], ys[l], std::max(z_layer, zc), opt_.rough_tool.feed_mm_per_s});
           else
             emit(pass, b, sm);
         }
@@ -239,7 +256,10 @@ class Rougher {
       const double hw = std::sqrt(r2 - dy * dy);
       int i_lo = static_cast<int>(std::ceil((x - hw - m_.origin_x_mm) / p_ - 0.5)) - 1;
       int i_hi = static_cast<int>(std::floor((x + hw - m_.origin_x_mm) / p_ - 0.5)) + 1;
-      auto in = [&](int i) { const double dx = m_.x_mm(i) - x; return dx * dx + dy * dy <= r2; };
+      auto in = [&](int i) {
+        const double dx = m_.x_mm(i) - x;
+        return dx * dx + dy * dy <= r2;
+      };
       while (i_lo <= i_hi && !in(i_lo)) ++i_lo;
       while (i_hi >= i_lo && !in(i_hi)) --i_hi;
       if (i_lo > i_hi) continue;
@@ -264,7 +284,8 @@ class Rougher {
   // Output-grid positions in [lo, hi] every row_stride_ steps, both ends included.
   std::vector<double> grid_positions(double lo, double hi, double off) const {
     const double s = opt_.output_step_mm;
-    const long k0 = static_cast<long>(std::ceil((lo - off) / s - 1e-9)), k1 = static_cast<long>(std::floor((hi - off) / s + 1e-9));
+    const long k0 = static_cast<long>(std::ceil((lo - off) / s - 1e-9)),
+               k1 = static_cast<long>(std::floor((hi - off) / s + 1e-9));
     std::vector<double> v;
     for (long k = k0; k <= k1; k += row_stride_) v.push_back(off + k * s);
     if (!v.empty() && v.back() < off + k1 * s - 1e-9) v.push_back(off + k1 * s);
@@ -299,7 +320,8 @@ class Rougher {
         for (int i = wi - K; i <= wi + K; ++i) {
           const double sx = m_.x_mm(i), sy = m_.y_mm(j);
           const double ex = ux - sx, ey = uy - sy, C = ex * ex + ey * ey - r2;
-          if (C <= 0 || (sx - wx) * (sx - wx) + (sy - wy) * (sy - wy) > r2 || pad_.at(i, j) <= theta) continue;
+          if (C <= 0 || (sx - wx) * (sx - wx) + (sy - wy) * (sy - wy) > r2 || pad_.at(i, j) <= theta)
+            continue;
           const double B = 2 * (ex * dx + ey * dy);
           t = std::min(t, (-B - std::sqrt(std::max(0.0, B * B - 4 * A * C))) / (2 * A));
         }
@@ -311,7 +333,8 @@ class Rougher {
     for (double cx : {fx, fx + s})
       for (double cy : {fy, fy + s})
         if (cx >= reg_.x0 - 1e-9 && cx <= reg_.x1 + 1e-9 && cy >= reg_.y0 - 1e-9 && cy <= reg_.y1 + 1e-9)
-          cands.push_back({(cx - ux) * (wx - ux) + (cy - uy) * (wy - uy), Move{MoveType::kFeed, cx, cy, 0, 0}});
+          cands.push_back(
+              {(cx - ux) * (wx - ux) + (cy - uy) * (wy - uy), Move{MoveType::kFeed, cx, cy, 0, 0}});
     std::sort(cands.begin(), cands.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
     for (const auto& c : cands) {
       const Move mv = point(c.second.x_mm, c.second.y_mm, z);
@@ -402,13 +425,16 @@ class Rougher {
     for (std::size_t k = 0; k < pts.size(); ++k) {
       if (k > 0) {
         const Move &a = pts[k - 1], &b = pts[k];
-        const int n = static_cast<int>(std::ceil(std::hypot(b.x_mm - a.x_mm, b.y_mm - a.y_mm) / seg_max_mm_ - 1e-9));
+        const int n =
+            static_cast<int>(std::ceil(std::hypot(b.x_mm - a.x_mm, b.y_mm - a.y_mm) / seg_max_mm_ - 1e-9));
         for (int q = 1; q < n; ++q) {
-          const Move mv = point(snap_.x(a.x_mm + (b.x_mm - a.x_mm) * q / n), snap_.y(a.y_mm + (b.y_mm - a.y_mm) * q / n), z);
+          const Move mv = point(snap_.x(a.x_mm + (b.x_mm - a.x_mm) * q / n),
+                                snap_.y(a.y_mm + (b.y_mm - a.y_mm) * q / n), z);
           if (out.back().x_mm != mv.x_mm || out.back().y_mm != mv.y_mm) out.push_back(mv);
         }
       }
-      if (out.empty() || out.back().x_mm != pts[k].x_mm || out.back().y_mm != pts[k].y_mm) out.push_back(pts[k]);
+      if (out.empty() || out.back().x_mm != pts[k].x_mm || out.back().y_mm != pts[k].y_mm)
+        out.push_back(pts[k]);
     }
     return out;
   }
@@ -438,8 +464,10 @@ Operation plan_roughing(const HeightMap& design, const PlanOptions& opt, const S
 
 double ShankGuard::at(double x_mm, double y_mm, double z_mm) const {
   const HeightMap& c = coarse;
-  const int i = std::clamp(static_cast<int>(std::lround((x_mm - c.origin_x_mm) / c.pixel_mm - 0.5)), 0, c.nx - 1);
-  const int j = std::clamp(static_cast<int>(std::lround((y_mm - c.origin_y_mm) / c.pixel_mm - 0.5)), 0, c.ny - 1);
+  const int i =
+      std::clamp(static_cast<int>(std::lround((x_mm - c.origin_x_mm) / c.pixel_mm - 0.5)), 0, c.nx - 1);
+  const int j =
+      std::clamp(static_cast<int>(std::lround((y_mm - c.origin_y_mm) / c.pixel_mm - 0.5)), 0, c.ny - 1);
   if (c.at(i, j) <= z_mm) return z_mm;
   // The exact disk: S's nodes within radius_mm (outside S: the uncut stock top).
   const double p = S.pixel_mm, r2 = radius_mm * radius_mm;
@@ -452,7 +480,8 @@ double ShankGuard::at(double x_mm, double y_mm, double z_mm) const {
     for (int a = a0; a <= a1; ++a) {
       const double dx = S.x_mm(a) - x_mm, dy = S.y_mm(b) - y_mm;
       if (dx * dx + dy * dy > r2) continue;
-      top = std::max(top, a >= 0 && b >= 0 && a < S.nx && b < S.ny ? static_cast<double>(S.at(a, b)) : z_top_mm);
+      top = std::max(top,
+                     a >= 0 && b >= 0 && a < S.nx && b < S.ny ? static_cast<double>(S.at(a, b)) : z_top_mm);
     }
   return std::max(z_mm, top - cone_mm);
 }

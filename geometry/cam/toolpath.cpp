@@ -425,7 +425,8 @@ Plan plan_toolpath(const HeightMap& design_in, const Machine& machine, const Pla
     const double My = sy0 + opt.stock.y_mm - opt.stock.clamp_margin_mm - Rr;
     const Region reg{std::max(mx, fx0 - ext), std::min(Mx, fx1 + ext), std::max(my, fy0 - ext),
                      std::min(My, fy1 + ext)};
-    plan.operations.push_back(plan_roughing(design, opt, snap, reg, z_top, zmin, safe_z, plan.summary, &guard));
+    plan.operations.push_back(
+        plan_roughing(design, opt, snap, reg, z_top, zmin, safe_z, plan.summary, &guard));
   }
 
   // Finishing raster.

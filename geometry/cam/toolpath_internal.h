@@ -84,9 +84,9 @@ std::vector<Move> step_cliffs(const DropCutter& dc, const std::vector<Move>& pts
 // that every cell within R of a move is counted) of the point itself is used.
 struct ShankGuard {
   HeightMap S, coarse;  // coarse: on the finishing region's nodes, already less the cone
-  double z_top_mm = 0, radius_mm = 0, cone_mm = 0;  // cone_mm: the cone less chord_tol_mm
+  double z_top_mm = 0, radius_mm = 0, cone_mm = 0;         // cone_mm: the cone less chord_tol_mm
   double at(double x_mm, double y_mm, double z_mm) const;  // the lowest tip allowed, at least z_mm
-  void raise(std::vector<Move>& pts) const {  // finishing toolpoints lifted to at()
+  void raise(std::vector<Move>& pts) const {               // finishing toolpoints lifted to at()
     for (Move& m : pts) m.z_mm = at(m.x_mm, m.y_mm, m.z_mm);
   }
   bool empty() const { return coarse.z_mm.empty(); }

@@ -338,7 +338,6 @@ TEST(Verify, NoGougeWhereTheToolDropsOffACliffAtTheMapEdge) {
     std::string listed;
     for (const auto& v : rep.violations) listed += v + "\n";
     EXPECT_EQ(rep.violation_count, 0) << path << "\n" << listed;
-
   }
 }
 
