@@ -93,7 +93,8 @@ TEST(CuspFill, FootOfAWallTallerThanTheConeIsCut) {
   // A block 5 mm above its floor in the middle of the map, taller than the V-bit's 3.5 mm cone: at the
   // foot of its walls along X the tool reaches the floor only from centres between R from the wall's
   // top edge (nearer, the edge holds the tip up) and R from the foot's cell, a strip narrower than a
-  // pixel that 0.3 mm lines miss (the full-size lens's rim: 4.27 mm left above the reachable surface).
+  // pixel that 0.3 mm lines miss (the full-size lens's rim: 4.27 mm left above the reachable surface
+  // before the roughing cut the wall's foot itself).
   for (const double y0 : {2.0, 2.1}) {
     HeightMap m(120, 120, 0.05, 0, 0, 1.0f);
     for (int j = 0; j < m.ny; ++j)
@@ -108,15 +109,11 @@ TEST(CuspFill, FootOfAWallTallerThanTheConeIsCut) {
           plan_verify(m, o, {"flat:1", "vbit:30:0.1:2"}, fill ? "block.rml" : "block0.rml", &plan);
       const std::string what = "block from y " + std::to_string(y0) + (fill ? "" : ", no fill");
       EXPECT_LT(rep.max_gouge_mm, 0.01) << what << " at " << rep.gouge_x_mm << ", " << rep.gouge_y_mm;
-      if (fill)
-        EXPECT_LE(rep.reachable_deviation_mm, plan.summary.scallop_mm + kRmlTolMm)
-            << what << " at " << rep.reachable_deviation_x_mm << ", " << rep.reachable_deviation_y_mm;
-      else
-        EXPECT_GT(rep.reachable_deviation_mm, 1.0) << what;
-      // The roughing leaves stock beside the walls that the shank meets (an open limitation, see
-      // the README); nothing else may be wrong.
-      for (const auto& v : rep.violations)
-        EXPECT_NE(v.find("the shank rubs"), std::string::npos) << what << ": " << v;
+      // With or without the fill: the roughing now cuts the foot itself (its contour pass along the
+      // wall; with the roughing before it, more than 1 mm stayed there without the fill).
+      EXPECT_LE(rep.reachable_deviation_mm, plan.summary.scallop_mm + kRmlTolMm)
+          << what << " at " << rep.reachable_deviation_x_mm << ", " << rep.reachable_deviation_y_mm;
+      EXPECT_TRUE(rep.ok()) << what << ": " << (rep.violations.empty() ? "" : rep.violations[0]);
     }
   }
 }
