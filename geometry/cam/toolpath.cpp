@@ -368,8 +368,23 @@ LinePoints raster_points(const DropCutter& dc, const Snap& snap, bool along_x, d
       Move mv = along_x ? Move{MoveType::kFeed, u, c, z, tool.feed_mm_per_s}
                         : Move{MoveType::kFeed, c, u, z, tool.feed_mm_per_s};
       snap.apply(dc, mv);
-      if (pts.empty() || (pts.back().x_mm < mv.x_mm - 1e-12 || pts.back().y_mm < mv.y_mm - 1e-12))
+      if (pts.empty() || (pts.back().x_mm < mv.x_mm - 1e-12 || pts.back().y_mm < mv.y_mm - 1e-12)) {
+        // Snapping can send two neighbours to one grid point and skip the next (a tie at half an
+        // output step: with p = 0.04735 mm and RML's 0.01 mm, every 66 pixels), leaving a move
+        // twice as long across which the tip height may bend: the point between is put back.
+        const double gap =
+            pts.empty() ? 0 : (along_x ? mv.x_mm - pts.back().x_mm : mv.y_mm - pts.back().y_mm);
+        if (gap > 1.5 * std::max(output_step_mm, p / n_sub)) {
+          Move mid = pts.back();
+          if (along_x)
+            mid.x_mm = snap.x(mid.x_mm + 0.5 * gap);
+          else
+            mid.y_mm = snap.y(mid.y_mm + 0.5 * gap);
+          mid.z_mm = dc.tip_at(mid.x_mm, mid.y_mm);
+          pts.push_back(mid);
+        }
         pts.push_back(mv);
+      }
     }
   return lp;
 }
