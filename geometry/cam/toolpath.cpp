@@ -596,7 +596,8 @@ Plan plan_toolpath(const HeightMap& design_in, const Machine& machine, const Pla
     throw Error(ErrorCode::kInvalidArgument,
                 "tool " + tool.spec() + " cannot reach a feature narrower than its tip at x = " +
                     fmt(reach.x_mm) + " mm, y = " + fmt(reach.y_mm) + " mm (it leaves " + fmt(reach.max_mm) +
-                    " mm of material, more than reach_tol_mm = " + fmt(opt.reach_tol_mm) + " mm)");
+                    " mm of material, more than reach_tol_mm = " + fmt(opt.reach_tol_mm) +
+                    " mm; accept it with a larger --reach-tol-mm, or choose a tool with a finer tip)");
   plan.summary.unreached_mm = reach.max_mm;
   plan.summary.planning_pixel_mm = design.pixel_mm;
   plan.summary.scallop_mm = tool.scallop_height_mm(opt.stepover_mm);
