@@ -3,10 +3,16 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <iomanip>
+#include <memory>
 #include <mutex>
+#include <sstream>
+#include <utility>
 
 #include "appfab/core/error.h"
 #include "appfab/core/parallel.h"
@@ -246,6 +252,95 @@ RhoTable RhoTable::from_nodes(double eta, std::vector<double> u, std::vector<dou
 const RhoTable& RhoTable::builtin() {
   static const RhoTable table = load(data_path("optics/rho_table_eta1.41.json"));
   return table;
+}
+
+const std::vector<double>& RhoTable::shipped_etas() {
+  // data/optics/rho_table_eta<eta>.json, each from `appfab optics table build --eta <eta>` (README there).
+  static const std::vector<double> etas = {1.30, 1.35, 1.41, 1.45, 1.50, 1.55, 1.60};
+  return etas;
+}
+
+std::string RhoTable::shipped_path(double eta) {
+  std::ostringstream name;
+  name << "optics/rho_table_eta" << std::fixed << std::setprecision(2) << eta << ".json";
+  return data_path(name.str());
+}
+
+namespace {
+constexpr double kEtaMatch = 1e-9;  // indices closer than this are the same index
+
+bool same_grid(const RhoTable& a, const RhoTable& b) {
+  if (a.nu() != b.nu() || a.nv() != b.nv()) return false;
+  return std::abs(a.u(0) - b.u(0)) < 1e-12 && std::abs(a.u(a.nu() - 1) - b.u(b.nu() - 1)) < 1e-12 &&
+         std::abs(a.v(0) - b.v(0)) < 1e-12 && std::abs(a.v(a.nv() - 1) - b.v(b.nv() - 1)) < 1e-12;
+}
+}  // namespace
+
+const RhoTable& RhoTable::for_eta(double eta) {
+  require(std::isfinite(eta) && eta >= 1 && eta <= 3, "eta", eta, "must be in [1, 3]");
+  static std::mutex mutex;
+  static std::vector<std::pair<double, std::unique_ptr<const RhoTable>>> cache;  // made tables, kept
+  const std::lock_guard<std::mutex> lock(mutex);
+  for (const auto& [e, t] : cache)
+    if (e == eta) return *t;
+  const auto& etas = shipped_etas();
+  // A shipped table: loaded once (1.41 is the built-in table itself).
+  auto shipped = [&](std::size_t k) -> const RhoTable& {
+    if (std::abs(etas[k] - 1.41) < kEtaMatch) return builtin();
+    for (const auto& [e, t] : cache)
+      if (e == etas[k]) return *t;
+    cache.emplace_back(etas[k], std::make_unique<const RhoTable>(load(shipped_path(etas[k]))));
+    return *cache.back().second;
+  };
+  for (std::size_t k = 0; k < etas.size(); ++k)
+    if (std::abs(eta - etas[k]) < kEtaMatch) return shipped(k);
+  std::unique_ptr<RhoTable> made;
+  if (eta > etas.front() && eta < etas.back()) {
+    // Node values interpolated in eta: cubic Lagrange through the 4 nearest shipped indices. The
+    // bicubic patches and their node derivatives are linear in the node values, so this interpolates
+    // the whole table.
+    std::size_t k = 0;
+    while (k + 2 < etas.size() && etas[k + 1] < eta) ++k;  // etas[k] < eta < etas[k + 1]
+    const std::size_t first = std::min(k > 0 ? k - 1 : 0, etas.size() - 4);
+    std::array<const RhoTable*, 4> t{};
+    std::array<double, 4> w{};
+    for (std::size_t i = 0; i < 4; ++i) {
+      t[i] = &shipped(first + i);
+      if (!same_grid(*t[i], *t[0]))
+        throw Error(ErrorCode::kFormat, "'" + shipped_path(etas[first + i]) + "': its grid differs from '" +
+                                            shipped_path(etas[first]) +
+                                            "' (rebuild both with the same steps)");
+      w[i] = 1;
+      for (std::size_t j = 0; j < 4; ++j)
+        if (j != i) w[i] *= (eta - etas[first + j]) / (etas[first + i] - etas[first + j]);
+    }
+    made = std::make_unique<RhoTable>(*t[0]);
+    made->eta_ = eta;
+    made->quadrature_points_ = t[0]->quadrature_points_;
+    std::ostringstream prov;
+    prov << "interpolated in eta (cubic Lagrange) between the shipped tables at eta" << std::fixed
+         << std::setprecision(2);
+    for (std::size_t i = 0; i < 4; ++i) prov << " " << etas[first + i];
+    made->provenance_ = prov.str();
+    for (std::size_t n = 0; n < made->f_.size(); ++n) {
+      double x = 0;
+      for (std::size_t i = 0; i < 4; ++i) x += w[i] * t[i]->f_[n];
+      made->f_[n] = x;
+    }
+    for (std::size_t n = 0; n < made->finf_.size(); ++n) {
+      double x = 0;
+      for (std::size_t i = 0; i < 4; ++i) x += w[i] * t[i]->finf_[n];
+      made->finf_[n] = x;
+    }
+    made->prepare();
+  } else {
+    // Outside the shipped indices: the exact solver on the shipped grid (seconds; a progress line).
+    RhoTableSpec spec;
+    spec.eta = eta;
+    made = std::make_unique<RhoTable>(build(spec));
+  }
+  cache.emplace_back(eta, std::move(made));
+  return *cache.back().second;
 }
 
 double RhoTable::albedo_from_rho(double rho_value, double optical_thickness) const {

@@ -176,6 +176,56 @@ nlohmann::json run_validation(const ValidationOptions& o) {
     doc["table_vs_mc"] = rows;
   }
 
+  // ---- The table a measurement of another index gets (RhoTable::for_eta): interpolated in eta between
+  // the shipped tables. At the nodes only the eta interpolation separates it from the exact solver;
+  // at cell centres (midway in u and v) the table's own interpolation adds to it.
+  {
+    nlohmann::json rows = nlohmann::json::array();
+    const double etas[] = {1.33, 1.38, 1.43, 1.47, 1.52, 1.58};
+    Progress progress("optics validate: tables between shipped indices", std::size(etas));
+    for (const double e : etas) {
+      const RhoTable& t = RhoTable::for_eta(e);
+      const double n_e = rho_exit_normalization(e);
+      struct Stat {
+        double sum = 0, worst = 0;
+        int n = 0;
+        void add(double x) { sum += x, ++n, worst = std::max(worst, x); }
+        nlohmann::json json() const {
+          return {{"points", n}, {"mean_rel_error", sum / n}, {"max_rel_error", worst}};
+        }
+      } nodes, nodes_fit, centres, centres_fit, semi;
+      for (int i = 0; i + 1 < t.nu(); i += 4) {
+        for (const bool centre : {false, true}) {
+          const double u = centre ? 0.5 * (t.u(i) + t.u(i + 1)) : t.u(i);
+          RteMedium m;
+          m.albedo = u >= 0 ? 0.0 : 1 - std::pow(10.0, u);
+          m.eta = e;
+          const RteSolver solver(m);
+          for (int j = 0; j + 1 < t.nv(); j += 4) {
+            const double tau = std::pow(10.0, centre ? 0.5 * (t.v(j) + t.v(j + 1)) : t.v(j));
+            const double exact = solver.solve(tau).diffuse_reflectance / n_e;
+            if (exact < 1e-6) continue;
+            const double err = std::fabs(t.rho(m.albedo, tau) / exact - 1);
+            const bool fit = m.albedo >= 0.9 && tau >= 0.1;
+            (centre ? centres : nodes).add(err);
+            if (fit) (centre ? centres_fit : nodes_fit).add(err);
+          }
+          if (!centre)
+            semi.add(std::fabs(t.rho(m.albedo, kInf) / (solver.solve(kInf).diffuse_reflectance / n_e) - 1));
+        }
+      }
+      rows.push_back({{"eta", e},
+                      {"nodes", nodes.json()},
+                      {"nodes_albedo_ge_0.9_tau_ge_0.1", nodes_fit.json()},
+                      {"cell_centres", centres.json()},
+                      {"cell_centres_albedo_ge_0.9_tau_ge_0.1", centres_fit.json()},
+                      {"semi_infinite_nodes", semi.json()}});
+      progress.advance();
+    }
+    progress.finish();
+    doc["table_for_eta"] = rows;
+  }
+
   // ---- Fig. A.2: QD profiles vs MC profiles.
   {
     struct Case {

@@ -134,5 +134,52 @@ TEST(RhoTable, BuildSaveLoadRoundTripAndFormatChecks) {
   EXPECT_THROW(RhoTable::build(spec), Error);
 }
 
+// The table a measurement of index eta gets (for_eta): shipped, interpolated between shipped indices,
+// matches the exact solver at that eta as closely as the built-in table does at 1.41 (3e-4 between
+// nodes, BuiltinMatchesDirectTransportAtHeldOutPoints), and differs from the 1.41 table by far more.
+TEST(RhoTable, ForEtaMatchesTheExactSolverAtTheMeasurementsIndex) {
+  const double albedos[] = {0.9, 0.985, 0.99871, 0.999543};
+  const double taus[] = {0.37, 4.44, 45.0, kInf};
+  for (double eta : {1.33, 1.38, 1.47, 1.50, 1.58}) {
+    const RhoTable& t = RhoTable::for_eta(eta);
+    EXPECT_EQ(t.eta(), eta);
+    for (double a : albedos) {
+      RteMedium m;
+      m.albedo = a;
+      m.eta = eta;
+      const RteSolver solver(m);
+      for (double tau : taus) {
+        const double exact = solver.solve(tau).diffuse_reflectance / rho_exit_normalization(eta);
+        EXPECT_NEAR(t.rho(a, tau) / exact - 1, 0, 3e-4) << "eta " << eta << " albedo " << a << " tau " << tau;
+      }
+    }
+  }
+  // The defects report's case: alpha 0.985 at optical thickness 45.
+  EXPECT_NEAR(RhoTable::for_eta(1.41).rho(0.985, 45.0), 0.606, 5e-4);
+  EXPECT_NEAR(RhoTable::for_eta(1.47).rho(0.985, 45.0), 0.588, 5e-4);
+}
+
+TEST(RhoTable, ForEtaKeepsOneTablePerIndexAndRejectsBadIndices) {
+  EXPECT_EQ(&RhoTable::for_eta(1.41), &RhoTable::builtin());
+  const RhoTable& a = RhoTable::for_eta(1.44);
+  EXPECT_EQ(&RhoTable::for_eta(1.44), &a);
+  EXPECT_NE(&RhoTable::for_eta(1.45), &a);
+  EXPECT_EQ(RhoTable::for_eta(1.45).eta(), 1.45);
+  // The shipped tables share the built-in grid (interpolation is node by node).
+  for (double eta : RhoTable::shipped_etas()) {
+    const RhoTable& s = RhoTable::for_eta(eta);
+    EXPECT_EQ(s.nu(), RhoTable::builtin().nu()) << eta;
+    EXPECT_EQ(s.nv(), RhoTable::builtin().nv()) << eta;
+  }
+  for (double bad : {0.9, 3.5, std::nan("")}) {
+    try {
+      RhoTable::for_eta(bad);
+      FAIL() << bad;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("eta"), std::string::npos) << e.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace appfab::optics

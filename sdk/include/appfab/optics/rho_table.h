@@ -32,6 +32,21 @@
 //   Errors: Error(kInvalidArgument) for albedo outside [0, 1), tau <= 0 or NaN, or a rho outside the
 //   table's range at that tau (message names the value and the range); Error(kFormat / kIo) naming the
 //   file for a missing, malformed or newer table file.
+//
+// The table for a measurement's index (for_eta)
+//   rho depends on eta through the Fresnel interfaces (0.606 at eta 1.41 but 0.588 at 1.47 for
+//   alpha 0.985, tau 45), so every caller takes the table for its measurement's eta:
+//   RhoTable::for_eta(eta), eta in [1, 3]:
+//     - eta within 1e-9 of a shipped index (shipped_etas(): 1.30 1.35 1.41 1.45 1.50 1.55 1.60,
+//       data/optics/rho_table_eta<eta>.json, all on the grid above): that table, loaded once;
+//     - eta inside [1.30, 1.60]: the shipped tables' node values interpolated in eta (cubic Lagrange
+//       through the 4 nearest indices), then the same bicubic patches; this adds at most 2e-5
+//       relative to rho against the exact solver (measured, docs/optics.md; the tables' own error,
+//       3e-4 between nodes, dominates);
+//     - outside: built with the exact solver on the shipped grid (RhoTable::build, ~15 s on 2 cores,
+//       a progress line), once per process.
+//   Each table is made once per process and kept (thread-safe); the reference stays valid until exit.
+//   The returned table's eta() is the requested eta.
 #pragma once
 
 #include <ceres/jet.h>
@@ -58,6 +73,11 @@ struct RhoTableSpec {
 class RhoTable {
  public:
   static const RhoTable& builtin();  // eta = 1.41, data/optics/rho_table_eta1.41.json, loaded once
+  // The table for relative index eta in [1, 3] (see "The table for a measurement's index" above).
+  static const RhoTable& for_eta(double eta);
+  // The indices with a shipped table, ascending, and the file of one of them.
+  static const std::vector<double>& shipped_etas();
+  static std::string shipped_path(double eta);
   static RhoTable load(const std::string& path);
   // Computes every node with RteSolver (seconds); shows a Progress line.
   static RhoTable build(const RhoTableSpec& spec);

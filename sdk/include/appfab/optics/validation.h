@@ -11,7 +11,9 @@
 //     fig_a2_profile_<k>.svg        QD profile vs Monte Carlo (kInside source, isotropic reduced medium) for
 //     a
 //                                   few (albedo, sigma_t, d) (Fig. A.2)
-//     validation.json               every number behind the figures
+//     validation.json               every number behind the figures, and "table_for_eta": the tables
+//                                   RhoTable::for_eta gives between the shipped indices (eta 1.33 ...
+//                                   1.58) against the exact solver, at nodes and at cell centres
 //   and returns the same JSON. Monte Carlo uses options.photons per profile, seed options.seed.
 //   Runtime: about a minute at 2e6 photons on 2 cores. Errors: Error(kIo) if out_dir cannot be written.
 #pragma once
