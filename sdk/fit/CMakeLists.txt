@@ -6,6 +6,9 @@ appfab_add_test(fit_tests
   SOURCES tests/pigments_test.cpp tests/single_test.cpp tests/mixture_test.cpp tests/synthetic_test.cpp tests/e2e_test.cpp
   LIBS appfab::fit)
 
+# ρ at the measurement's refractive index (optics::RhoTable::for_eta through the fitters).
+appfab_add_test(fit_eta_tests SOURCES tests/eta_test.cpp LIBS appfab::fit)
+
 appfab_add_benchmark(bench_fit SOURCES bench/fit_bench.cpp LIBS appfab::fit)
 
 if(APPFAB_BUILD_TESTS)

@@ -2,9 +2,42 @@
 #include "appfab/fit/forward.h"
 
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 
 namespace appfab::fit {
+namespace {
+constexpr double kEtaMatch = 1e-9;
+}
+
+ForwardModel ForwardModel::at_eta(double eta) {
+  require(std::isfinite(eta) && eta > 1 && eta <= 3, "eta", eta, "must be in (1, 3]");
+  ForwardModel m;
+  m.rho_table = &optics::RhoTable::for_eta(eta);
+  m.eta = eta;
+  return m;
+}
+
+void ForwardModel::validate() const {
+  require(rho_table != nullptr, "ForwardModel.rho_table: null");
+  require(std::isfinite(eta) && eta > 1 && eta <= 3, "eta", eta, "must be in (1, 3]");
+  if (!(std::abs(rho_table->eta() - eta) <= kEtaMatch)) {
+    std::ostringstream os;
+    os << "ForwardModel: eta = " << eta << " but its rho table is for eta = " << rho_table->eta()
+       << " (take the model from ForwardModel::at_eta)";
+    throw Error(ErrorCode::kInvalidArgument, os.str());
+  }
+  require(std::isfinite(rho_weight) && rho_weight > 0, "rho_weight", rho_weight, "must be > 0");
+}
+
+void ForwardModel::check_measurement(const Measurement& m, const std::string& what) const {
+  if (!(std::abs(m.eta - eta) <= kEtaMatch)) {
+    std::ostringstream os;
+    os << what << ": eta = " << m.eta << " differs from the forward model's eta = " << eta
+       << " (one model fits samples of one refractive index)";
+    throw Error(ErrorCode::kInvalidArgument, os.str());
+  }
+}
 
 BandTarget make_band_target(const Measurement& m, std::size_t band, std::array<double, 2> range_mm,
                             const std::string& what, int max_samples) {

@@ -115,6 +115,15 @@ void store_band(const Params& x, std::size_t b, PigmentSet& out) {
   }
 }
 
+// The database's samples were fitted at db.eta; a model of another index would mix two ρ tables.
+void check_model(const ForwardModel& model, const PreparedDatabase& db) {
+  model.validate();
+  if (!(std::abs(model.eta - db.eta) <= 1e-9))
+    throw Error(ErrorCode::kInvalidArgument,
+                "pigment fit: the forward model's eta = " + std::to_string(model.eta) +
+                    " differs from the database's eta = " + std::to_string(db.eta));
+}
+
 void finish_summary(const ForwardModel& model, const PreparedDatabase& db, const PigmentSet& out,
                     const std::vector<int>& iterations, std::chrono::steady_clock::time_point t0,
                     PigmentFitSummary* summary) {
@@ -133,7 +142,10 @@ void PigmentFitOptions::validate() const {
 PreparedDatabase prepare_database(const ForwardModel& model, const Database& db,
                                   const SingleFitOptions& options) {
   db.validate();
+  model.validate();
+  for (const auto& s : db.samples) model.check_measurement(s.measurement, "database sample '" + s.name + "'");
   PreparedDatabase p;
+  p.eta = model.eta;
   p.components = db.components;
   p.base = db.base;
   p.band_centres_nm = db.samples.front().measurement.band_centres_nm();
@@ -181,6 +193,7 @@ PreparedDatabase prepare_database(const ForwardModel& model, const Database& db,
 
 std::vector<std::vector<Distance>> database_residuals(const ForwardModel& model, const PreparedDatabase& db,
                                                       const PigmentSet& pigments) {
+  check_model(model, db);
   std::vector<std::vector<Distance>> out(db.num_samples());
   for (std::size_t m = 0; m < db.num_samples(); ++m)
     for (std::size_t b = 0; b < db.band_centres_nm.size(); ++b) {
@@ -193,6 +206,7 @@ std::vector<std::vector<Distance>> database_residuals(const ForwardModel& model,
 PigmentSet fit_global_pigments(const ForwardModel& model, const PreparedDatabase& db,
                                const PigmentFitOptions& o, PigmentFitSummary* summary) {
   o.validate();
+  check_model(model, db);
   const auto t0 = std::chrono::steady_clock::now();
   const std::size_t nb = db.band_centres_nm.size(), np = db.components.size();
   PigmentSet out = empty_set(db);
@@ -241,7 +255,8 @@ PigmentSet fit_global_pigments(const ForwardModel& model, const PreparedDatabase
     }
     linear_init(db, b, all, rest, x);
     if (o.joint_refine || !rest.empty())
-      iterations[b] += solve_band(model, db, b, all, o.joint_refine ? every : rest, w, o.max_iterations, o.threads, x);
+      iterations[b] +=
+          solve_band(model, db, b, all, o.joint_refine ? every : rest, w, o.max_iterations, o.threads, x);
     store_band(x, b, out);
   });
   finish_summary(model, db, out, iterations, t0, summary);
@@ -252,6 +267,7 @@ PigmentSet fit_local_pigments(const ForwardModel& model, const PreparedDatabase&
                               const std::vector<std::vector<double>>& weights, double k_reg,
                               const PigmentFitOptions& o, PigmentFitSummary* summary) {
   o.validate();
+  check_model(model, db);
   require(std::isfinite(k_reg) && k_reg >= 0, "k_reg", k_reg, "must be >= 0");
   require(weights.size() == db.num_samples(), "fit_local_pigments: one weight row per sample needed");
   require(start.components == db.components, "fit_local_pigments: start pigments do not match the database");

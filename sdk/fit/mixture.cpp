@@ -126,6 +126,7 @@ MixtureResult linear_mixture(const ForwardModel& model, const PigmentSet& s, con
                              const std::vector<BandTarget>& targets, const MixtureOptions& o) {
   o.validate();
   s.validate();
+  model.validate();
   check_bands(s, targets);
   const auto idx = pigment_indices(s);
   auto* functor = new LinearCost;
@@ -160,6 +161,7 @@ MixtureResult optimise_mixture(const ForwardModel& model, const PigmentSet& s,
                                const MixtureOptions& o) {
   o.validate();
   s.validate();
+  model.validate();
   check_bands(s, targets);
   require(start.size() == s.components.size(),
           "optimise_mixture: start vector length differs from components");
@@ -190,6 +192,7 @@ MixtureResult optimise_mixture(const ForwardModel& model, const PigmentSet& s,
 std::vector<BandPrediction> predict(const ForwardModel& model, const PigmentSet& s,
                                     const std::vector<double>& c, double thickness_mm,
                                     const std::vector<double>& r_mm) {
+  model.validate();
   std::vector<BandPrediction> out;
   for (std::size_t b = 0; b < s.num_bands(); ++b) {
     const MixedParameters mp = s.mix(c, b);

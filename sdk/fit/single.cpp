@@ -129,6 +129,8 @@ std::array<double, 2> initial_guess(const ForwardModel& model, const Measurement
 MaterialFit fit_material(const ForwardModel& model, const Measurement& m, const SingleFitOptions& o) {
   o.validate();
   m.validate();
+  model.validate();
+  model.check_measurement(m, "'" + m.sample + "'");  // ρ and the profile at the sample's own eta
   MaterialFit out;
   out.sample = m.sample;
   out.thickness_mm = m.thickness_mm;

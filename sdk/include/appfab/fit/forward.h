@@ -6,6 +6,10 @@
 //   thickness d (mm, > 0 or +inf): the diffuse reflectance ρ(α, σt d) from the Monte Carlo ρ table
 //   (eq. 3.2, optics::RhoTable, inside-to-inside) and the bulk profile R_d^QD(α, σt, d; r) (eq. 3.1,
 //   optics::qd_gaussians, 1/mm²). Both are templated so ceres::Jet differentiates through them.
+//   Both use the measurement's relative index eta: ForwardModel::at_eta(eta) takes the ρ table for it
+//   (optics::RhoTable::for_eta); validate() throws Error(kInvalidArgument) when the table's index
+//   differs from eta (a model for 1.41 must not fit a 1.50 sample), and check_measurement() when a
+//   measurement's eta differs from the model's (the fitters call both before they start).
 //
 //   BandTarget prepares one measured band for the distance: the samples of R̄_d inside the fit
 //   interval [r0, r1] (positive values only; of more than max_samples every k-th is kept, a coarser
@@ -46,6 +50,12 @@ struct ForwardModel {
   // 0.52 % at 1000 (mfp error 4.9 / 6.1 / 10.2 %); docs/fit_validation.md.
   double rho_weight = kDefaultRhoWeight;
 
+  // The model for samples of relative index eta in (1, 3]: ρ from optics::RhoTable::for_eta(eta).
+  static ForwardModel at_eta(double eta);
+  void validate() const;
+  // Throws naming `what` (the measurement) when its eta is not the model's.
+  void check_measurement(const Measurement& m, const std::string& what) const;
+
   template <typename T>
   T rho(const T& albedo, const T& sigma_t_per_mm, double thickness_mm) const {
     if (std::isinf(thickness_mm)) return rho_table->rho(albedo, T(std::numeric_limits<double>::infinity()));
@@ -80,7 +90,8 @@ template <typename T>
 void appearance_residuals(const ForwardModel& model, const BandTarget& target, const T& albedo,
                           const T& sigma_t_per_mm, T* out) {
   const std::size_t n = target.r_mm.size();
-  out[n] = std::sqrt(model.rho_weight) * (model.rho(albedo, sigma_t_per_mm, target.thickness_mm) - T(target.rho));
+  out[n] =
+      std::sqrt(model.rho_weight) * (model.rho(albedo, sigma_t_per_mm, target.thickness_mm) - T(target.rho));
   if (n == 0) return;
   model.profile(albedo, sigma_t_per_mm, target.thickness_mm, target.r_mm, out);
   T mu(0.0);

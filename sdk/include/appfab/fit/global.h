@@ -4,7 +4,9 @@
 // Contract
 //   prepare_database(): runs the single-material fit (§3.5.2) on every sample, keeps each band's
 //   fit range and BandTarget, the concentration matrix C (eq. 3.11; base included) and the
-//   confidences z (eq. 3.10, per band over the database).
+//   confidences z (eq. 3.10, per band over the database). Every sample must have the model's eta
+//   (ForwardModel::at_eta of the samples' index; Error(kInvalidArgument) naming the first sample that
+//   differs), and the pigment fits below refuse a model of another eta than the database's.
 //   fit_global_pigments(): per band, Σ minimising Σ_m z_m F_m (eq. 3.13 with the z weights of §3.5.2)
 //   under the linear model σs_m = Σ_p c_mp σs_p, σt_m = Σ_p c_mp σt_p, with σs_p, σa_p >= 0 (so
 //   0 <= α_m <= 1). Staged as §3.5.3: (1) base + white on the "white" dilution set, (2) each colour
@@ -37,6 +39,7 @@ struct PreparedDatabase {
   std::vector<std::vector<BandTarget>> targets;  // [m][band]
   std::vector<MaterialFit> singles;              // §3.5.2 fits
   std::vector<std::vector<double>> z;            // [m][band], eq. 3.10
+  double eta = 1.41;                             // every sample's relative index (the model's)
   std::size_t num_samples() const { return c.size(); }
 };
 
