@@ -43,7 +43,7 @@ void register_fit(CLI::App& app, Globals&) {
   add_json_flag(material, material_json);
   material->callback([] {
     const Measurement m = read_measurement(measurement_path);
-    fit::ForwardModel model{&optics::RhoTable::builtin(), m.eta};
+    fit::ForwardModel model = fit::ForwardModel::at_eta(m.eta);  // ρ at the measurement's index
     model.rho_weight = rho_weight;
     const fit::MaterialFit f = fit::fit_material(model, m, fit::SingleFitOptions{});
     if (material_json) {
@@ -75,8 +75,8 @@ void register_fit(CLI::App& app, Globals&) {
   add_json_flag(pigments, pigments_json);
   pigments->callback([] {
     const Database db = read_database(database_path);
-    const double eta = db.samples.front().measurement.eta;
-    fit::ForwardModel model{&optics::RhoTable::builtin(), eta};
+    // One index for the database (prepare_database names a sample of another eta).
+    fit::ForwardModel model = fit::ForwardModel::at_eta(db.samples.front().measurement.eta);
     model.rho_weight = rho_weight;
     fit::SingleFitOptions single;
     single.threads = options.threads;

@@ -127,7 +127,9 @@ void register_optics(CLI::App& app, Globals&) {
     static bool json = false, exact = false;
     sub->add_option("--albedo", albedo, "Reduced albedo in [0, 1)")->required();
     sub->add_option("--optical-thickness", thickness, "Reduced sigma_t d, or 'inf'")->required();
-    sub->add_option("--eta", eta, "Relative index (1.41 uses the built-in table)");
+    sub->add_option("--eta", eta,
+                    "Relative index: the shipped table, one interpolated between the shipped ones "
+                    "(1.30-1.60) or one built with the exact solver (see docs/optics.md)");
     sub->add_option("--table", table_path, "A table file from 'appfab optics table build'");
     sub->add_flag("--exact", exact, "Also solve the transport problem directly (rho_exact)");
     add_json_flag(sub, json);
@@ -139,7 +141,7 @@ void register_optics(CLI::App& app, Globals&) {
         loaded = optics::RhoTable::load(table_path);
         table = &loaded;
       } else {
-        table = &optics::RhoTable::builtin();
+        table = &optics::RhoTable::for_eta(eta);
       }
       require(std::fabs(table->eta() - eta) < 1e-9, "eta", eta,
               "differs from the table's eta = " + std::to_string(table->eta()) +

@@ -58,12 +58,14 @@ void register_recipe(CLI::App& app, Globals&) {
 
   auto* pred = sub->add_subcommand("predict", "Predict the measurement of a recipe (preview before mixing)");
   static std::string p_pigments, p_recipe, p_out;
-  static double p_thickness = 0, p_rmax = 12.0;
+  static double p_thickness = 0, p_rmax = 12.0, p_eta = 0;
   static bool p_json = false;
   pred->add_option("--pigments", p_pigments, "Pigment set (appfab.pigments)")->required();
   pred->add_option("--recipe", p_recipe, "Recipe (appfab.recipe)")->required();
   pred->add_option("--thickness-mm", p_thickness, "Sample thickness, mm (0 = the recipe's)");
   pred->add_option("--r-max-mm", p_rmax, "Profile up to this radius, mm")->capture_default_str();
+  pred->add_option("--eta", p_eta,
+                   "Relative refractive index of the sample (0 = the recipe's target's, else 1.41)");
   pred->add_option("--out", p_out, "Write the predicted measurement (appfab.measurement) here");
   add_json_flag(pred, p_json);
   pred->callback([] {
@@ -71,7 +73,14 @@ void register_recipe(CLI::App& app, Globals&) {
     const recipe::Recipe r = recipe::read_recipe(p_recipe);
     const double d = p_thickness > 0 ? p_thickness : r.thickness_mm;
     require(d > 0, "thickness_mm", d, "must be > 0");
-    const fit::ForwardModel model;
+    // ρ and the profile at the sample's index: --eta, else the one the recipe was computed for.
+    double eta = p_eta;
+    if (eta == 0) {
+      const auto it = r.prediction.find("eta");
+      eta = it != r.prediction.end() && it->is_number() ? it->get<double>() : 1.41;
+    }
+    require(std::isfinite(eta) && eta > 1 && eta <= 3, "eta", eta, "must be in (1, 3]");
+    const fit::ForwardModel model = fit::ForwardModel::at_eta(eta);
     const auto bands =
         fit::predict(model, s, s.concentration_vector(r.concentrations), d, default_radii(p_rmax));
     Measurement m;
@@ -112,7 +121,7 @@ void register_recipe(CLI::App& app, Globals&) {
     const auto t0 = std::chrono::steady_clock::now();
     const fit::PigmentSet s = fit::read_pigments(pigments_path);
     const Measurement target = read_measurement(target_path);
-    fit::ForwardModel model{&optics::RhoTable::builtin(), target.eta};
+    fit::ForwardModel model = fit::ForwardModel::at_eta(target.eta);  // ρ at the target's index
     model.rho_weight = rho_weight;
     const fit::MaterialFit tf = fit::fit_material(model, target, fit::SingleFitOptions{});
     const auto bt = fit::band_targets(target, tf);
@@ -147,6 +156,7 @@ void register_recipe(CLI::App& app, Globals&) {
                     {"band_distances", per_band},
                     {"bands", prediction_json(fit::predict(model, used, result.c, target.thickness_mm,
                                                            default_radii(12.0)))},
+                    {"eta", target.eta},
                     {"linear_initial_guess", lin.recipe},
                     {"seconds", seconds}};
     r.prediction.update(extra);

@@ -169,8 +169,9 @@ camera::VirtualScene make_virtual_scene(const VirtualSample& sample, const camer
     double rho = vb.rho;
     if (sample.model == "qd") {
       auto gauss = optics::qd_gaussians(vb.albedo, vb.sigma_t_per_mm, sample.eta, thickness_mm);
-      // ρ from the optics ρ table (eq. 3.2, the convention the fitter uses), at σ_t·d.
-      if (rho < 0) rho = optics::RhoTable::builtin().rho(vb.albedo, vb.sigma_t_per_mm * thickness_mm);
+      // ρ from the optics ρ table for the sample's index (eq. 3.2, the convention the fitter uses), at σ_t·d.
+      if (rho < 0)
+        rho = optics::RhoTable::for_eta(sample.eta).rho(vb.albedo, vb.sigma_t_per_mm * thickness_mm);
       scene.profile.push_back([gauss](double r) { return std::max(0.0, gauss(r)); });
     } else {
       optics::McSlab slab;
