@@ -24,3 +24,8 @@ add_dependencies(lens_cli_tests appfab)
 
 appfab_add_test(capture_cli_tests SOURCES capture_cli/capture_cli_test.cpp LIBS appfab_test_support nlohmann_json::nlohmann_json)
 add_dependencies(capture_cli_tests appfab appfab_fw_sim)
+
+# ρ at the measurement's refractive index through measure --virtual, fit material and optics rho.
+appfab_add_test(eta_cli_tests SOURCES eta/eta_cli_test.cpp
+  LIBS appfab_test_support appfab::calibration appfab::camera appfab::optics appfab::io nlohmann_json::nlohmann_json)
+add_dependencies(eta_cli_tests appfab appfab_fw_sim)
