@@ -64,7 +64,8 @@ TEST(OpticsCli, BadValuesAreErrorsNamingTheParameter) {
       {appfab(), "optics", "profile", "--albedo", "0.9", "--sigma-t-per-mm", "1", "--r-mm", "1,x"});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("r-mm"), std::string::npos) << r.err;
-  r = run_command({appfab(), "optics", "rho", "--albedo", "0.9", "--optical-thickness", "1", "--eta", "1.5"});
+  // Any index in [1, 3] has a table (RhoTable::for_eta); one outside is an error naming eta.
+  r = run_command({appfab(), "optics", "rho", "--albedo", "0.9", "--optical-thickness", "1", "--eta", "0.5"});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("eta"), std::string::npos) << r.err;
 }

@@ -40,11 +40,12 @@
 //     - eta within 1e-9 of a shipped index (shipped_etas(): 1.30 1.35 1.41 1.45 1.50 1.55 1.60,
 //       data/optics/rho_table_eta<eta>.json, all on the grid above): that table, loaded once;
 //     - eta inside [1.30, 1.60]: the shipped tables' node values interpolated in eta (cubic Lagrange
-//       through the 4 nearest indices), then the same bicubic patches; this adds at most 2e-5
-//       relative to rho against the exact solver (measured, docs/optics.md; the tables' own error,
-//       3e-4 between nodes, dominates);
-//     - outside: built with the exact solver on the shipped grid (RhoTable::build, ~15 s on 2 cores,
-//       a progress line), once per process.
+//       through the 4 nearest indices), then the same bicubic patches. Against the exact solver at
+//       eta 1.33 ... 1.58 (appfab optics validate, "table_for_eta"; docs/optics.md): relative error
+//       at most 1.8e-5 (mean 1.7e-6) over the whole grid, 3e-6 for albedo >= 0.9 and tau >= 0.1
+//       (the spec's target for the table: 3e-4). Cost: four table files read once (~0.1 s);
+//     - outside: built with the exact solver on the shipped grid (RhoTable::build: 11-15 s of CPU,
+//       a progress line), once per process, kept in memory only.
 //   Each table is made once per process and kept (thread-safe); the reference stays valid until exit.
 //   The returned table's eta() is the requested eta.
 #pragma once
