@@ -108,6 +108,38 @@ TEST(EtaCli, OpticsRhoAnswersAtTheRequestedIndex) {
   }
 }
 
+// `appfab recipe predict` previews at the recipe's target's index (prediction.eta) or --eta: its ρ is
+// the exact solver's at that index for the mixed albedo and extinction it prints.
+TEST(EtaCli, RecipePredictUsesTheTargetsIndex) {
+  TempDir dir("appfab_eta_predict");
+  const std::string pigments = dir / "p.json", recipe = dir / "r.json";
+  auto r = run_command({appfab(), "bench", "table-a3", "--out", pigments});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  write_file_atomic(recipe, R"({"format":"appfab.recipe","version":1,"name":"eta 1.50",
+      "concentrations":{"white":0.002,"yellow":0.0004},"thickness_mm":15,"prediction":{"eta":1.5}})");
+  for (const std::vector<std::string>& extra : {std::vector<std::string>{}, {"--eta", "1.33"}}) {
+    const double eta = extra.empty() ? 1.5 : 1.33;
+    std::vector<std::string> args = {appfab(),   "recipe", "predict", "--pigments",  pigments,
+                                     "--recipe", recipe,   "--out",   dir / "m.json"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    r = run_command(args);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    int bands = 0;
+    std::size_t pos = 0;
+    for (std::size_t nl; (nl = r.out.find('\n', pos)) != std::string::npos; pos = nl + 1) {
+      double nm = 0, rho = 0, albedo = 0, sigma_t = 0;
+      if (std::sscanf(r.out.substr(pos, nl - pos).c_str(), "%lf nm: rho %lf albedo %lf sigma_t %lf", &nm,
+                      &rho, &albedo, &sigma_t) != 4)
+        continue;
+      ++bands;
+      EXPECT_NEAR(rho / exact_rho(albedo, sigma_t * 15.0, eta), 1.0, 2e-3)
+          << "eta " << eta << ", " << nm << " nm";
+    }
+    EXPECT_GT(bands, 0) << r.out;
+    EXPECT_NEAR(nlohmann::json::parse(read_file(dir / "m.json")).at("eta").get<double>(), eta, 1e-12);
+  }
+}
+
 // A "qd" virtual sample without a given ρ renders the ρ of its own index (the exact solver's, to the
 // table's 3e-4), not the 1.41 table's: the truth the fitter is checked against.
 TEST(EtaVirtualSample, QdSampleRendersTheRhoOfItsOwnIndex) {
