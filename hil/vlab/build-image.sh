@@ -129,8 +129,11 @@ done
 cp "$here/guest/init" "$root/init"
 chmod +x "$root/init"
 echo "$kver" > "$root/etc/kernel-version"
+kdeb="$(ls "$cache/debs/$kpkg_name"_*.deb | head -1)"
+kpkg_version="$(dpkg-deb -f "$kdeb" Version)"
+echo "$kpkg_name $kpkg_version" > "$root/etc/kernel-package"  # printed by guest/init (VLAB_KERNEL)
 
 # 4. Pack.
 (cd "$root" && find . -print0 | sort -z | cpio --null -o -H newc --quiet) | gzip -6 > "$out/initramfs.img.tmp"
 mv "$out/initramfs.img.tmp" "$out/initramfs.img"
-echo "build-image: $kver, initramfs $(stat -c %s "$out/initramfs.img") bytes, $(find "$root" -name '*.ko' | wc -l) modules"
+echo "build-image: $kpkg_name $kpkg_version, initramfs $(stat -c %s "$out/initramfs.img") bytes, $(find "$root" -name '*.ko' | wc -l) modules"

@@ -54,7 +54,7 @@ if [ "$accel" = kvm ]; then
 else
   accel_args=(-accel tcg,thread=multi -cpu max)
 fi
-echo "run-vm: accel=$accel timeout=${limit}s share=$share"
+echo "run-vm: accel=$accel timeout=${limit}s share=$share; host $(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg)"
 start=$(date +%s.%N)
 timeout --kill-after=5 "$limit" qemu-system-x86_64 -nographic -no-reboot -m 512M -smp 2 "${accel_args[@]}" \
   -kernel "$image/vmlinux" -initrd "$image/initramfs.img" \
@@ -70,7 +70,7 @@ awk '/^---- last lines/{p=1} p{print} /^----$/{p=0}' "$share/console.log" | grep
 done_line="$(grep -a '^VLAB_DONE ' "$share/console.log" | tail -1)"
 results=$(grep -ac '^RESULT ' "$share/console.log")
 fails=$(grep -ac '^RESULT .* FAIL' "$share/console.log")
-echo "run-vm: qemu exit $qrc, $results scenarios, $fails failed, ${wall}s wall"
+echo "run-vm: qemu exit $qrc, $results scenarios, $fails failed, ${wall}s wall; host load average $(cut -d' ' -f1-3 /proc/loadavg)"
 verdict=1
 if [ "$qrc" = 124 ] || [ "$qrc" = 137 ]; then
   echo "VLAB FAILED: the VM ran past ${limit}s and was killed" >&2
