@@ -4,7 +4,7 @@
 // Frames of a known HDR bracket (Y16 container, 12 significant bits: a 12-bit scientific camera) are
 // written to vivid's output node; vivid loops them back to its capture node (HDMI 0 -> HDMI 0,
 // "Loop Video" on, "OSD Text Mode" None; notes/virtual-usb-lab.md pitfall 12). They are captured
-// through V4l2Camera (format negotiation, mmap streaming, free-running delivery, CLOCK_MONOTONIC
+// through V4l2Camera (format negotiation, mmap streaming, software trigger, CLOCK_MONOTONIC
 // timestamps, the gain control; vivid has no exposure control, which must be refused with
 // kUnsupported), compared bit for bit with what was written, and assembled to HDR (capture/hdr.h,
 // spec §3.4: sum of unclipped pixels over total exposure time). The HDR rate is checked against
@@ -16,28 +16,46 @@
 // where VIDIOC_ENUM_FMT lists it on both nodes (a format missing on either is a FAIL naming it):
 // negotiated through the URI option format=NAME, the bit depth reported 8/10/12, a known frame
 // covering 0 and full scale written in that packing comes back bit-exact after V4l2Camera's
-// unpacking (right-aligned DN, unscaled, so the expected values are the ones written).
+// unpacking (right-aligned DN, unscaled, so the expected values are the ones written); for Y10 and
+// Y12, frames with a value above the bit depth are refused (kFormat) and the stream keeps going.
 //
-// Usage: vivid_loopback --cap /dev/videoN --out /dev/videoM [--png FILE]  (FILE: the captured HDR,
-// log-scaled)
-// Prints "CHECK <name> PASS|FAIL <detail>" and "METRIC <name> <value> <unit>"; exit 0 when all pass.
+// No check depends on how fast the guest runs. (Under TCG the guest's speed follows the host's
+// load. The output used to be kept fed by refilling every buffer vivid had retired until none was
+// left; vivid retires one every 16.7 ms at HDMI 720p60, a refill took the guest about 115 ms with
+// the host's load average at 19, so that loop never ended: the bracket stalled after its first
+// picture, and the frames that did come were stale ones, up to 21 s old.) A picture is put on the
+// output by restarting the output stream with only that picture queued (VIDIOC_STREAMOFF hands
+// every buffer back; vivid's output thread retires a buffer only while another is queued, so the
+// loop never runs dry and never shows an older picture), then V4l2Camera::software_trigger() drains
+// every completed capture frame and skips the one in flight. vivid fills a capture buffer under the
+// device lock that the output's VIDIOC_STREAMON also takes, so the first frame the camera then
+// returns was filled after the restart: it must be the picture, bit for bit, the first time — there
+// is no "until one matches". The waits are for frames (events); their limit, --frame-timeout-s
+// (default 60), only tells a stalled stream from a slow one. Every frame is logged (FRAME lines:
+// sequence, arrival, timestamp, content) with METRIC lines for the guest's measured frame interval.
+//
+// Usage: vivid_loopback --cap /dev/videoN --out /dev/videoM [--png FILE] [--frame-timeout-s S]
+//   FILE: the captured HDR, log-scaled
+// Prints "CHECK <name> PASS|FAIL <detail>", "FRAME ..." and "METRIC <name> <value> <unit>"; exit 0
+// when all checks pass.
 #include <fcntl.h>
 #include <linux/videodev2.h>
-#include <poll.h>
 #include <sys/ioctl.h>
 #include <sys/mman.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
+#include <limits>
 #include <numbers>
 #include <string>
-#include <thread>
+#include <utility>
 #include <vector>
 
 #include "appfab/camera/v4l2_camera.h"
@@ -52,6 +70,8 @@ using appfab::ErrorCode;
 namespace cam = appfab::camera;
 
 int failures = 0;
+int frame_timeout_ms = 60000;  // --frame-timeout-s: tells a stalled stream from a slow one
+std::int64_t program_start_ns = 0;
 
 void check(const std::string& name, bool ok, const std::string& detail) {
   std::printf("CHECK %s %s %s\n", name.c_str(), ok ? "PASS" : "FAIL", detail.c_str());
@@ -69,6 +89,20 @@ int xioctl(int fd, unsigned long request, void* arg) {
 
 void must(int fd, unsigned long request, void* arg, const std::string& what) {
   if (xioctl(fd, request, arg) < 0) throw Error(ErrorCode::kDevice, what + ": " + std::strerror(errno));
+}
+
+std::int64_t now_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
+double ms(std::int64_t ns) { return static_cast<double>(ns) * 1e-6; }
+
+// Where the time goes in the guest (PHASE lines in the log).
+void phase(const std::string& name) {
+  std::printf("PHASE %s at +%.2f s\n", name.c_str(), ms(now_ns() - program_start_ns) * 1e-3);
+  std::fflush(stdout);
 }
 
 // Selects the input (capture) or output whose name is `name`.
@@ -114,75 +148,18 @@ bool set_named_control(int fd, const std::string& name, std::int32_t value) {
   return false;
 }
 
-std::int64_t now_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
-}
-
-// vivid's output node, mmap streaming. Closing it releases its queue, so that the next format
-// can be set.
-struct Output {
-  int fd = -1;
-  std::vector<std::pair<void*, std::size_t>> bufs;
-  std::uint32_t bytes_per_line = 0, size = 0;
-  int bytes_per_pixel = 2;  // 1: GREY; 2: Y10, Y12, Y16 (little-endian words)
-  Output() = default;
-  Output(const Output&) = delete;
-  Output& operator=(const Output&) = delete;
-  ~Output() {
-    for (const auto& [p, n] : bufs) ::munmap(p, n);
-    if (fd >= 0) ::close(fd);
-  }
-};
-
-void fill(const Output& out, std::uint32_t index, const appfab::Image16& img) {
-  auto* base = static_cast<std::uint8_t*>(out.bufs[index].first);
-  for (int y = 0; y < img.height; ++y) {
-    std::uint8_t* row = base + static_cast<std::size_t>(y) * out.bytes_per_line;
-    for (int x = 0; x < img.width; ++x) {
-      const std::uint16_t v = img.at(x, y);
-      if (out.bytes_per_pixel == 1) {
-        row[x] = static_cast<std::uint8_t>(v);  // GREY
-        continue;
-      }
-      row[2 * x] = static_cast<std::uint8_t>(v & 0xff);  // Y10/Y12/Y16: little-endian words
-      row[2 * x + 1] = static_cast<std::uint8_t>(v >> 8);
-    }
-  }
-}
-
-void queue(const Output& out, std::uint32_t index) {
-  v4l2_buffer b{};
-  b.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
-  b.memory = V4L2_MEMORY_MMAP;
-  b.index = index;
-  b.bytesused = out.size;
-  b.field = V4L2_FIELD_NONE;
-  must(out.fd, VIDIOC_QBUF, &b, "VIDIOC_QBUF (output)");
-}
-
-// Refills every output buffer vivid has finished with, keeping the output queue fed with `img`.
-void feed(const Output& out, const appfab::Image16& img) {
-  for (;;) {
-    v4l2_buffer b{};
-    b.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
-    b.memory = V4L2_MEMORY_MMAP;
-    if (xioctl(out.fd, VIDIOC_DQBUF, &b) < 0) {
-      if (errno == EAGAIN) return;
-      throw Error(ErrorCode::kDevice, std::string("VIDIOC_DQBUF (output): ") + std::strerror(errno));
-    }
-    fill(out, b.index, img);
-    queue(out, b.index);
-  }
-}
-
 std::size_t differing(const appfab::Image16& a, const appfab::Image16& b) {
   if (a.width != b.width || a.height != b.height) return static_cast<std::size_t>(-1);
   std::size_t n = 0;
   for (std::size_t i = 0; i < a.data.size(); ++i) n += a.data[i] != b.data[i];
   return n;
 }
+
+// A picture the output may be showing, by name (for the FRAME lines).
+struct Picture {
+  std::string name;
+  const appfab::Image16* image;
+};
 
 v4l2_format capture_format(const std::string& cap_path) {
   v4l2_format cf{};
@@ -193,6 +170,84 @@ v4l2_format capture_format(const std::string& cap_path) {
   ::close(fd);
   return cf;
 }
+
+// The capture's nominal frame period (VIDIOC_G_PARM; vivid derives it from the DV timings).
+std::int64_t capture_frame_period_ns(const std::string& cap_path) {
+  const int fd = ::open(cap_path.c_str(), O_RDWR);
+  if (fd < 0) throw Error(ErrorCode::kIo, "cannot open '" + cap_path + "': " + std::strerror(errno));
+  v4l2_streamparm p{};
+  p.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+  const int r = xioctl(fd, VIDIOC_G_PARM, &p);
+  ::close(fd);
+  const v4l2_fract t = p.parm.capture.timeperframe;
+  if (r < 0 || t.numerator == 0 || t.denominator == 0)
+    throw Error(ErrorCode::kDevice, "VIDIOC_G_PARM (capture " + cap_path + "): no frame period");
+  return static_cast<std::int64_t>(1e9 * t.numerator / t.denominator);
+}
+
+// vivid's output node, mmap streaming. Closing it releases its queue, so that the next format
+// can be set.
+struct Output {
+  int fd = -1;
+  std::vector<std::pair<void*, std::size_t>> bufs;
+  std::uint32_t bytes_per_line = 0, size = 0;
+  int bytes_per_pixel = 2;  // 1: GREY; 2: Y10, Y12, Y16 (little-endian words)
+  bool streaming = false;
+  Output() = default;
+  Output(const Output&) = delete;
+  Output& operator=(const Output&) = delete;
+  ~Output() {
+    if (streaming) {
+      int type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+      xioctl(fd, VIDIOC_STREAMOFF, &type);
+    }
+    for (const auto& [p, n] : bufs) ::munmap(p, n);
+    if (fd >= 0) ::close(fd);
+  }
+
+  void fill(std::uint32_t index, const appfab::Image16& img) const {
+    auto* base = static_cast<std::uint8_t*>(bufs[index].first);
+    for (int y = 0; y < img.height; ++y) {
+      std::uint8_t* row = base + static_cast<std::size_t>(y) * bytes_per_line;
+      for (int x = 0; x < img.width; ++x) {
+        const std::uint16_t v = img.at(x, y);
+        if (bytes_per_pixel == 1) {
+          row[x] = static_cast<std::uint8_t>(v);  // GREY
+          continue;
+        }
+        row[2 * x] = static_cast<std::uint8_t>(v & 0xff);  // Y10/Y12/Y16: little-endian words
+        row[2 * x + 1] = static_cast<std::uint8_t>(v >> 8);
+      }
+    }
+  }
+
+  void stop() {
+    if (!streaming) return;
+    int type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+    must(fd, VIDIOC_STREAMOFF, &type, "VIDIOC_STREAMOFF (output)");  // hands every buffer back
+    streaming = false;
+  }
+
+  // Shows `img` from now on: the output stream restarted with every buffer holding `img`. vivid
+  // retires an output buffer only while another is queued, so its loop copies `img` until the
+  // next show() — however slowly the guest runs.
+  void show(const appfab::Image16& img) {
+    stop();
+    for (std::uint32_t i = 0; i < bufs.size(); ++i) {
+      fill(i, img);
+      v4l2_buffer b{};
+      b.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+      b.memory = V4L2_MEMORY_MMAP;
+      b.index = i;
+      b.bytesused = size;
+      b.field = V4L2_FIELD_NONE;
+      must(fd, VIDIOC_QBUF, &b, "VIDIOC_QBUF (output)");
+    }
+    int type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+    must(fd, VIDIOC_STREAMON, &type, "VIDIOC_STREAMON (output)");
+    streaming = true;
+  }
+};
 
 // Opens vivid's output node and selects its output "HDMI 0".
 void open_output(Output& out, const std::string& out_path) {
@@ -240,14 +295,122 @@ v4l2_format set_output_format(Output& out, const std::string& cap_path, cam::V4l
   return of;
 }
 
-// Queues every output buffer filled with `img` and starts the output stream.
-void start_output(const Output& out, const appfab::Image16& img) {
-  for (std::uint32_t i = 0; i < out.bufs.size(); ++i) {
-    fill(out, i, img);
-    queue(out, i);
+// One capture stream: every frame it delivered is logged, and its timestamps are checked without
+// reference to how fast frames came.
+class Stream {
+ public:
+  Stream(std::string name, cam::V4l2Camera& camera, const std::string& cap_path)
+      : name_(std::move(name)), camera_(camera), period_ns_(capture_frame_period_ns(cap_path)) {}
+
+  enum class Got { kFrame, kRefused, kStalled };
+  struct Arrival {
+    Got got = Got::kStalled;
+    cam::Frame frame;
+    std::string error;  // kRefused / kStalled: the camera's message
+  };
+
+  // The camera's next frame (an event): a frame, a frame its unpacking refused (kFormat), or none
+  // within frame_timeout_ms (the stream stalled). `expected` is what the output shows; `others`
+  // name what else it could be, for the FRAME line.
+  Arrival next(const std::string& phase, const appfab::Image16& expected,
+               const std::vector<Picture>& others) {
+    if (start_ns_ == 0) start_ns_ = now_ns();  // before the first wait_frame starts the stream
+    const std::int64_t asked = now_ns();
+    Arrival a;
+    try {
+      a.frame = camera_.wait_frame(frame_timeout_ms);
+      a.got = Got::kFrame;
+    } catch (const Error& e) {
+      if (e.code() != ErrorCode::kFormat && e.code() != ErrorCode::kTimeout) throw;
+      a.got = e.code() == ErrorCode::kFormat ? Got::kRefused : Got::kStalled;
+      a.error = e.what();
+    }
+    const std::int64_t dq = now_ns();
+    if (a.got == Got::kStalled) {
+      std::printf("FRAME %s %s: none within %d ms (%s)\n", name_.c_str(), phase.c_str(), frame_timeout_ms,
+                  a.error.c_str());
+      return a;
+    }
+    ++delivered_;
+    if (first_dq_ns_ == 0) first_dq_ns_ = dq;
+    last_dq_ns_ = dq;
+    max_wait_ns_ = std::max(max_wait_ns_, dq - asked);
+    if (a.got == Got::kRefused) {
+      std::printf("FRAME %s %s: refused at +%.1f ms (waited %.1f ms): %s\n", name_.c_str(), phase.c_str(),
+                  ms(dq - program_start_ns), ms(dq - asked), a.error.c_str());
+      return a;
+    }
+    const cam::Frame& f = a.frame;
+    // CLOCK_MONOTONIC, strictly increasing, and inside the stream's life: not before the stream
+    // was started, and not after the dequeue by more than vivid's nominal stamping allows (it
+    // stamps the frame's slot time rounded to the nearest slot plus 0.9 of a period for the end of
+    // frame: up to 1.4 periods ahead of the fill, and a jiffy of rounding).
+    if (frames_ > 0 && f.timestamp_ns <= last_ts_) increasing_ = false;
+    const std::int64_t ahead_limit = 2 * period_ns_ + 10000000LL;
+    if (f.timestamp_ns < start_ns_ || f.timestamp_ns > dq + ahead_limit) in_window_ = false;
+    last_ts_ = f.timestamp_ns;
+    ++frames_;
+    max_lag_ns_ = std::max(max_lag_ns_, dq - f.timestamp_ns);
+    min_lag_ns_ = std::min(min_lag_ns_, dq - f.timestamp_ns);
+    const std::size_t d = differing(f.pixels, expected);
+    std::string content = d == 0 ? "bit-exact" : std::to_string(d) + " px differ from the picture shown";
+    if (d != 0) {
+      for (const Picture& p : others)
+        if (differing(f.pixels, *p.image) == 0) content += ", equals " + p.name;
+    }
+    std::printf(
+        "FRAME %s %s: seq %llu at +%.1f ms (waited %.1f ms), timestamp %.1f ms before the dequeue, gain %g: "
+        "%s\n",
+        name_.c_str(), phase.c_str(), static_cast<unsigned long long>(f.sequence), ms(dq - program_start_ns),
+        ms(dq - asked), ms(dq - f.timestamp_ns), f.gain, content.c_str());
+    std::fflush(stdout);
+    return a;
   }
-  int type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
-  must(out.fd, VIDIOC_STREAMON, &type, "VIDIOC_STREAMON (output)");
+
+  // The timestamp check and the stream's METRIC lines.
+  void report() {
+    check("timestamps" + (name_ == "Y16" ? std::string() : "_" + name_),
+          increasing_ && in_window_ && frames_ > 0,
+          std::to_string(frames_) + " frames, CLOCK_MONOTONIC, " +
+              (increasing_ ? "strictly increasing" : "NOT strictly increasing") + ", " +
+              (in_window_ ? "all" : "NOT all") +
+              " between the stream's start and 2 frame periods + 10 ms after their dequeue (period " +
+              std::to_string(ms(period_ns_)) + " ms)");
+    // The guest's measured speed: frames delivered (refused ones included), the longest wait for
+    // one, and how far the frames' timestamps trailed their dequeue.
+    std::printf("METRIC %s_frames %d frames\n", name_.c_str(), delivered_);
+    std::printf("METRIC %s_seconds %.3f s\n", name_.c_str(), ms(last_dq_ns_ - first_dq_ns_) * 1e-3);
+    std::printf("METRIC %s_max_frame_wait_ms %.1f ms\n", name_.c_str(), ms(max_wait_ns_));
+    if (frames_ > 0) {
+      std::printf("METRIC %s_min_timestamp_lag_ms %.1f ms\n", name_.c_str(), ms(min_lag_ns_));
+      std::printf("METRIC %s_max_timestamp_lag_ms %.1f ms\n", name_.c_str(), ms(max_lag_ns_));
+    }
+  }
+
+ private:
+  std::string name_;
+  cam::V4l2Camera& camera_;
+  std::int64_t period_ns_;
+  std::int64_t start_ns_ = 0, first_dq_ns_ = 0, last_dq_ns_ = 0, last_ts_ = 0, max_wait_ns_ = 0;
+  std::int64_t max_lag_ns_ = std::numeric_limits<std::int64_t>::min();
+  std::int64_t min_lag_ns_ = std::numeric_limits<std::int64_t>::max();
+  int frames_ = 0, delivered_ = 0;
+  bool increasing_ = true, in_window_ = true;
+};
+
+std::string what_came(const Stream::Arrival& a, const appfab::Image16& expected) {
+  switch (a.got) {
+    case Stream::Got::kStalled: return "no frame: the stream stalled (" + a.error + ")";
+    case Stream::Got::kRefused: return "the frame was refused: " + a.error;
+    case Stream::Got::kFrame: break;
+  }
+  const std::size_t d = differing(a.frame.pixels, expected);
+  return d == 0 ? "bit-exact (" + std::to_string(expected.data.size()) + " px)"
+                : std::to_string(d) + " of " + std::to_string(expected.data.size()) + " px differ";
+}
+
+bool exact(const Stream::Arrival& a, const appfab::Image16& expected) {
+  return a.got == Stream::Got::kFrame && differing(a.frame.pixels, expected) == 0;
 }
 
 int run(const std::string& cap_path, const std::string& out_path, const std::string& png_path) {
@@ -297,15 +460,18 @@ int run(const std::string& cap_path, const std::string& out_path, const std::str
 
   // The known scene: radiance L(x, y) in DN/s, a log ramp over three decades along x, modulated
   // along y, and a stripe (x < 16) so bright that every exposure clips.
+  // (Separable, so that the guest computes w + h transcendentals, not w·h: under TCG each costs
+  // microseconds.)
   const std::vector<double> exposures_us = {50, 500, 5000};
+  std::vector<double> ramp(w), modulation(h);
+  for (int x = 0; x < w; ++x) ramp[x] = 2e4 * std::pow(10.0, 3.0 * x / (w - 1));
+  for (int y = 0; y < h; ++y) modulation[y] = 1.0 + 0.5 * std::sin(2 * std::numbers::pi * y / 97.0);
   appfab::ImageF radiance(w, h, 1);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
-      radiance.at(x, y) = x < 16
-                              ? 1e9
-                              : static_cast<float>(2e4 * std::pow(10.0, 3.0 * x / (w - 1)) *
-                                                   (1.0 + 0.5 * std::sin(2 * std::numbers::pi * y / 97.0)));
+      radiance.at(x, y) = x < 16 ? 1e9f : static_cast<float>(ramp[x] * modulation[y]);
   std::vector<appfab::Image16> written;
+  std::vector<Picture> pictures;
   for (double t : exposures_us) {
     appfab::Image16 img(w, h, 1);
     for (int y = 0; y < h; ++y)
@@ -314,88 +480,58 @@ int run(const std::string& cap_path, const std::string& out_path, const std::str
             std::min(4095.0, std::round(static_cast<double>(radiance.at(x, y)) * t * 1e-6)));
     written.push_back(std::move(img));
   }
+  for (std::size_t k = 0; k < written.size(); ++k)
+    pictures.push_back(
+        {"the " + std::to_string(static_cast<int>(exposures_us[k])) + " us picture", &written[k]});
 
-  // Free-running delivery order (kExternal), frames matched by content. (With the camera's first,
-  // timestamp-based stale-frame filter, software-trigger mode once captured only 3 frames in 12 s:
-  // vivid's timestamps trail the host clock under TCG. The software-trigger check after the
-  // bracket guards the dequeue-order filter that replaced it.)
-  camera.set_trigger_mode(cam::TriggerMode::kExternal);
-  // Stream: keep the output queue fed with frame k until a capture equal to it arrives.
-  start_output(out, written[0]);
+  phase("Y16 pictures computed");
+  // The bracket, one exposure at a time: show it, trigger, and the frame that answers the trigger
+  // must be it. (Software-trigger mode, the camera's default.)
+  Stream stream("Y16", camera, cap_path);
   std::vector<cam::Frame> bracket;
-  std::int64_t last_ts = 0;
-  bool monotonic = true, in_past = true;
-  int captured = 0;
-  std::int64_t max_lag_ns = 0;
-  const auto t0 = std::chrono::steady_clock::now();
   for (std::size_t k = 0; k < written.size(); ++k) {
-    const std::int64_t deadline = now_ns() + 5000000000LL;
-    std::size_t best = static_cast<std::size_t>(-1);
-    bool got = false;
-    while (!got && now_ns() < deadline) {
-      feed(out, written[k]);
-      cam::Frame f;
-      try {
-        f = camera.wait_frame(200);
-      } catch (const Error& e) {
-        if (e.code() == ErrorCode::kTimeout) continue;
-        throw;
-      }
-      ++captured;
-      if (f.timestamp_ns <= last_ts) monotonic = false;
-      if (f.timestamp_ns > now_ns()) in_past = false;
-      last_ts = f.timestamp_ns;
-      max_lag_ns = std::max(max_lag_ns, now_ns() - f.timestamp_ns);
-      const std::size_t d = differing(f.pixels, written[k]);
-      best = std::min(best, d);
-      if (d == 0) {
-        gain_ok = gain_ok && std::fabs(f.gain - (k == 0 ? 2.0 : 1.0)) < 1e-9;
-        gains += (gains.empty() ? "" : ", ") + std::to_string(f.gain);
-        if (k == 0) camera.set_gain(1.0);
-        f.exposure_us = exposures_us[k];  // vivid has no exposure control: the bracket's known times
-        bracket.push_back(std::move(f));
-        got = true;
-      }
-    }
-    check("bitexact_" + std::to_string(static_cast<int>(exposures_us[k])) + "us", got,
-          got ? "captured frame equals the written one (" + std::to_string(w * h) + " px)"
-              : "no bit-exact frame in 5 s; fewest differing pixels " + std::to_string(best));
-  }
-  check("gain_control", gain_ok && !gains.empty(), "frames' gain (asked 2, 1, 1): " + gains);
-  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  // Software trigger on a driver whose timestamps trail the host clock (METRIC
-  // max_timestamp_lag_ms below): every trigger must still be answered, since the camera's
-  // StaleFrameFilter goes by dequeue order after draining, never by comparing clocks. Whether the
-  // answer shows the output's current picture is reported, not required: between triggers vivid's
-  // output queue may run dry and the loop then shows vivid's own test pattern.
-  camera.set_trigger_mode(cam::TriggerMode::kSoftware);
-  const int triggers = 3;
-  int answered = 0, current = 0;
-  for (int i = 0; i < triggers; ++i) {
-    const std::int64_t until = now_ns() + 300000000LL;
-    while (now_ns() < until) {
-      feed(out, written[2]);
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
+    const std::string name = "bitexact_" + std::to_string(static_cast<int>(exposures_us[k])) + "us";
+    out.show(written[k]);
     camera.software_trigger();
-    try {
-      const cam::Frame f = camera.wait_frame(5000);
-      ++answered;
-      if (differing(f.pixels, written[2]) == 0) ++current;
-    } catch (const Error& e) {
-      if (e.code() != ErrorCode::kTimeout) throw;
-    }
+    Stream::Arrival a = stream.next(name, written[k], pictures);
+    check(name, exact(a, written[k]),
+          "the frame answering the trigger after the output showed it: " + what_came(a, written[k]));
+    if (a.got != Stream::Got::kFrame) continue;
+    gain_ok = gain_ok && std::fabs(a.frame.gain - (k == 0 ? 2.0 : 1.0)) < 1e-9;
+    gains += (gains.empty() ? "" : ", ") + std::to_string(a.frame.gain);
+    if (k == 0) camera.set_gain(1.0);
+    a.frame.exposure_us = exposures_us[k];  // vivid has no exposure control: the bracket's known times
+    bracket.push_back(std::move(a.frame));
   }
-  check("software_trigger", answered == triggers,
-        std::to_string(answered) + " of " + std::to_string(triggers) + " software triggers answered within 5 s (" +
-            std::to_string(current) + " showing the output's current picture)");
-  int type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
-  must(out.fd, VIDIOC_STREAMOFF, &type, "VIDIOC_STREAMOFF (output)");
+  check("gain_control", gain_ok && bracket.size() == written.size(),
+        "frames' gain (asked 2, 1, 1): " + gains);
+
+  // Software trigger with the output unchanged: every trigger is answered by the output's picture,
+  // and by a frame at least two sequence numbers after the previous answer (the camera's
+  // StaleFrameFilter goes by dequeue order: it drains what completed and skips the frame in
+  // flight; it never compares the driver's clock with the host's).
+  const int triggers = 3;
+  int answered = 0, current = 0, skipped_ok = 0;
+  std::uint64_t previous = bracket.empty() ? 0 : bracket.back().sequence;
+  bool have_previous = !bracket.empty();
+  for (int i = 0; i < triggers; ++i) {
+    camera.software_trigger();
+    const Stream::Arrival a = stream.next("software_trigger_" + std::to_string(i + 1), written[2], pictures);
+    if (a.got != Stream::Got::kFrame) continue;
+    ++answered;
+    current += differing(a.frame.pixels, written[2]) == 0;
+    skipped_ok += !have_previous || a.frame.sequence >= previous + 2;
+    previous = a.frame.sequence;
+    have_previous = true;
+  }
+  check("software_trigger", answered == triggers && current == triggers && skipped_ok == triggers,
+        std::to_string(answered) + " of " + std::to_string(triggers) + " software triggers answered, " +
+            std::to_string(current) + " with the output's picture bit-exact, " + std::to_string(skipped_ok) +
+            " by a frame at least 2 sequence numbers after the previous answer");
+  out.stop();
   camera.stop();
-  check("timestamps", monotonic && in_past && captured > 0,
-        std::to_string(captured) + " frames, CLOCK_MONOTONIC, strictly increasing and not in the future");
-  std::printf("METRIC loopback_frames %d frames\nMETRIC loopback_seconds %.3f s\n", captured, secs);
-  std::printf("METRIC max_timestamp_lag_ms %.3f ms\n", static_cast<double>(max_lag_ns) * 1e-6);
+  stream.report();
+  phase("Y16 frames captured");
   if (bracket.size() != written.size()) return 1;
 
   // HDR assembly of the captured bracket against the known radiance.
@@ -427,6 +563,7 @@ int run(const std::string& cap_path, const std::string& out_path, const std::str
         std::to_string(bad) + " pixels outside the quantisation bound, " + std::to_string(wrong_valid) +
             " with the wrong validity; max relative error " + std::to_string(max_rel));
   std::printf("METRIC hdr_max_relative_error %.3g 1\n", max_rel);
+  phase("HDR checked");
   if (!png_path.empty()) {  // the captured HDR, log10(rate) from 4 to 7.5 mapped to [0, 1]; invalid black
     appfab::ImageF view(w, h, 1);
     for (int y = 0; y < h; ++y)
@@ -437,6 +574,7 @@ int run(const std::string& cap_path, const std::string& out_path, const std::str
                 : 0.0f;
     appfab::write_png(png_path, view);
   }
+  phase("HDR written");
   bool refused = false;
   try {
     appfab::capture::require_valid(hdr, cam::Roi{0, 0, 32, 32}, "clipped stripe");
@@ -514,77 +652,55 @@ void loop_format(const std::string& cap_path, const std::string& out_path, cam::
       written.at(x, y) = static_cast<std::uint16_t>((x * 7 + y * 131 + ((x ^ y) & 0x55)) % (full_scale + 1));
   written.at(0, 0) = 0;
   written.at(1, 0) = static_cast<std::uint16_t>(full_scale);
+  appfab::Image16 bad = written;  // a value above the bit depth (Y10/Y12 only)
+  bad.at(2, 0) = 0xffff;
+  const std::vector<Picture> pictures = {{"the known frame", &written}, {"the out-of-range frame", &bad}};
 
-  camera.set_trigger_mode(cam::TriggerMode::kExternal);  // free-running delivery order
-  start_output(out, written);
-  const std::int64_t deadline = now_ns() + 5000000000LL;
-  std::size_t best = static_cast<std::size_t>(-1);
-  int frames = 0, refused = 0, frame_bits = -1;
-  std::string refusal;
-  bool got = false;
-  while (!got && now_ns() < deadline) {
-    feed(out, written);
-    cam::Frame f;
-    try {
-      f = camera.wait_frame(200);
-    } catch (const Error& e) {
-      if (e.code() == ErrorCode::kTimeout) continue;
-      if (e.code() != ErrorCode::kFormat) throw;
-      ++refused;  // a value above the format's bit depth: reported, never a pass
-      refusal = e.what();
-      continue;
-    }
-    ++frames;
-    const std::size_t d = differing(f.pixels, written);
-    best = std::min(best, d);
-    if (d == 0) {
-      got = true;
-      frame_bits = f.bit_depth;
-    }
-  }
+  // The output shows the known frame before the capture stream starts (the camera's first
+  // wait_frame), so the stream's first frame must be it.
+  Stream stream(name, camera, cap_path);
+  out.show(written);
+  const Stream::Arrival first = stream.next("bitexact_" + name, written, pictures);
+  check("bitexact_" + name, exact(first, written) && first.frame.bit_depth == expected_bits,
+        "the stream's first frame: " + what_came(first, written) + " (0.." + std::to_string(full_scale) +
+            "), frame bit_depth " +
+            std::to_string(first.got == Stream::Got::kFrame ? first.frame.bit_depth : -1));
+
   // Frames the unpacking refuses (a value above the bit depth: kFormat) must not cost the stream its
-  // buffers: after more refusals than the camera has buffers, a good frame still comes through.
-  int bad_refused = 0;
-  bool recovered = false;
-  if (got && expected_bits > 8 && expected_bits < 16) {
-    appfab::Image16 bad = written;
-    bad.at(2, 0) = 0xffff;
+  // buffers: after more refusals than the camera has buffers, the known frame still comes through.
+  if (first.got == Stream::Got::kFrame && expected_bits > 8 && expected_bits < 16) {
     const int wanted = 3 * cam::V4l2Options{}.buffers;
-    const std::int64_t bad_deadline = now_ns() + 5000000000LL;
-    while (bad_refused < wanted && now_ns() < bad_deadline) {
-      feed(out, bad);
-      try {
-        camera.wait_frame(200);
-      } catch (const Error& e) {
-        if (e.code() == ErrorCode::kFormat) ++bad_refused;
-        else if (e.code() != ErrorCode::kTimeout) throw;
-      }
+    int refused = 0, accepted = 0;
+    std::string stalled;
+    out.show(bad);
+    camera.software_trigger();
+    while (refused < wanted && stalled.empty()) {
+      const Stream::Arrival a =
+          stream.next("out_of_range_" + name + "_" + std::to_string(refused + 1), bad, pictures);
+      if (a.got == Stream::Got::kRefused)
+        ++refused;
+      else if (a.got == Stream::Got::kFrame)
+        ++accepted;  // a value above the bit depth got through
+      else
+        stalled = a.error;
+      if (accepted > 0) break;
     }
-    const std::int64_t good_deadline = now_ns() + 5000000000LL;
-    while (!recovered && now_ns() < good_deadline) {
-      feed(out, written);
-      try {
-        recovered = differing(camera.wait_frame(200).pixels, written) == 0;
-      } catch (const Error& e) {
-        if (e.code() != ErrorCode::kTimeout && e.code() != ErrorCode::kFormat) throw;
-      }
-    }
-    check("refused_frames_keep_streaming_" + name, bad_refused >= wanted && recovered,
-          std::to_string(bad_refused) + " frame(s) with a value above " + std::to_string(expected_bits) +
-              " bits refused (kFormat; wanted " + std::to_string(wanted) + ", 3 x the camera's buffers), then " +
-              (recovered ? "the good frame came through bit-exact" : "no good frame in 5 s: the stream stalled"));
+    out.show(written);
+    camera.software_trigger();
+    const Stream::Arrival good = stalled.empty() && accepted == 0
+                                     ? stream.next("recovered_" + name, written, pictures)
+                                     : Stream::Arrival{};
+    check("refused_frames_keep_streaming_" + name, refused == wanted && accepted == 0 && exact(good, written),
+          std::to_string(refused) + " frame(s) with a value above " + std::to_string(expected_bits) +
+              " bits refused (kFormat; wanted " + std::to_string(wanted) + ", 3 x the camera's buffers)" +
+              (accepted ? ", one ACCEPTED" : "") +
+              (stalled.empty() ? "" : ", then the stream stalled: " + stalled) + "; then the known frame: " +
+              (stalled.empty() && accepted == 0 ? what_came(good, written) : std::string("not tried")));
   }
-  int type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
-  must(out.fd, VIDIOC_STREAMOFF, &type, "VIDIOC_STREAMOFF (output)");
+  out.stop();
   camera.stop();
-  const std::string refused_text =
-      refused ? "; " + std::to_string(refused) + " frame(s) refused by the unpacking: " + refusal : "";
-  check("bitexact_" + name, got && frame_bits == expected_bits,
-        got ? "captured frame equals the written one (" + std::to_string(w * h) + " px, 0.." +
-                  std::to_string(full_scale) + ") after " + std::to_string(frames) +
-                  " frame(s), frame bit_depth " + std::to_string(frame_bits) + refused_text
-            : "no bit-exact frame in 5 s (" + std::to_string(frames) + " frames); fewest differing pixels " +
-                  std::to_string(best) + refused_text);
+  stream.report();
+  phase(name + " done");
 }
 
 // GREY, Y10 and Y12 where vivid lists them on both nodes; a format missing on either is a FAIL.
@@ -615,22 +731,40 @@ void loop_other_formats(const std::string& cap_path, const std::string& out_path
 }  // namespace
 
 int main(int argc, char** argv) {
+  program_start_ns = now_ns();
   std::string cap, out, png;
-  for (int i = 1; i + 1 < argc; i += 2) {
+  for (int i = 1; i < argc; i += 2) {
     const std::string a = argv[i];
-    if (a == "--cap")
-      cap = argv[i + 1];
-    else if (a == "--out")
-      out = argv[i + 1];
-    else if (a == "--png")
-      png = argv[i + 1];
-    else {
+    if (i + 1 >= argc) {
+      std::fprintf(stderr, "vivid_loopback: option '%s' needs a value\n", a.c_str());
+      return 2;
+    }
+    const std::string v = argv[i + 1];
+    if (a == "--cap") {
+      cap = v;
+    } else if (a == "--out") {
+      out = v;
+    } else if (a == "--png") {
+      png = v;
+    } else if (a == "--frame-timeout-s") {
+      char* end = nullptr;
+      const double s = std::strtod(v.c_str(), &end);
+      if (end == v.c_str() || *end != '\0' || !(s >= 1 && s <= 3600)) {
+        std::fprintf(stderr,
+                     "vivid_loopback: --frame-timeout-s '%s': must be a number of seconds in 1..3600\n",
+                     v.c_str());
+        return 2;
+      }
+      frame_timeout_ms = static_cast<int>(s * 1000);
+    } else {
       std::fprintf(stderr, "vivid_loopback: unknown option '%s'\n", a.c_str());
       return 2;
     }
   }
   if (cap.empty() || out.empty()) {
-    std::fprintf(stderr, "usage: vivid_loopback --cap /dev/videoN --out /dev/videoM [--png FILE]\n");
+    std::fprintf(
+        stderr,
+        "usage: vivid_loopback --cap /dev/videoN --out /dev/videoM [--png FILE] [--frame-timeout-s S]\n");
     return 2;
   }
   int rc = 1;
@@ -644,6 +778,7 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     check("other_formats", false, e.what());
   }
-  std::printf("vivid_loopback: %d failed check(s)\n", failures);
+  std::printf("vivid_loopback: %d failed check(s) in %.1f s\n", failures,
+              ms(now_ns() - program_start_ns) * 1e-3);
   return rc == 0 && failures == 0 ? 0 : 1;
 }
