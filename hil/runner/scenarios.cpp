@@ -2,6 +2,7 @@
 // for the link-robustness checks.
 #include "scenarios.h"
 
+#include <algorithm>
 #include <chrono>
 #include <sstream>
 #include <thread>
@@ -296,17 +297,24 @@ void abort_mid_exposure(Rig& rig) {
 void heartbeat_loss(Rig& rig) {
   const double speed = 1.0;
   Device d = rig.open(speed);
+  // The watchdog runs from ARM on (protocol.md: no valid frame for heartbeat_timeout_us while armed
+  // or running), so the timeout must outlast the host's ARM -> START round trips: with 50 ms the
+  // USB gadget once faulted before START arrived in the virtual USB lab (TCG guest, host load
+  // average 18-20; START refused: wrong_state, detail 6 = faulted). So 1 s of real time on the
+  // rig's clock (sim, USB: 1 s; QEMU, whose bound is 0.05 device µs per µs: 50 ms, as before, so
+  // that its guest need not emulate a whole second), and a program that lasts longer (2 s last
+  // exposures: > 8 s), so that the loss comes mid-run.
   fw::Program p = hdr_program();
+  for (uint8_t i = 0; i < p.n_steps; ++i) p.steps[i].exposure_us[3] = 2'000'000;
   d.upload(p);
-  const auto hb = std::chrono::microseconds(50'000);  // device time
-  d.arm({hb, std::chrono::microseconds(0)});
+  const auto hb_us = static_cast<uint64_t>(1e6 * std::clamp(rig.real_time_factor(speed), 0.05, 1.0));
+  d.arm({std::chrono::microseconds(hb_us), std::chrono::microseconds(0)});
   const uint64_t start = d.start();
-  // Stay silent: no heartbeat. The device must stop by itself within the timeout.
-  std::this_thread::sleep_for(
-      std::chrono::milliseconds(static_cast<int64_t>(50 / rig.real_time_factor(speed)) * 3 + 20));
-  RunLog log = collect(d, start, 5s, 0ms);
+  // Stay silent (next_event only reads): the device must stop by itself within the timeout. The
+  // wait is for RUN_DONE; its limit, twice the timeout in real time + 5 s, is a hang guard.
+  RunLog log = collect(d, start, real_ms(rig, speed, 2 * hb_us), 0ms);
   check_eq(log.done.status, static_cast<uint16_t>(fw::Status::kHeartbeatLost), "RUN_DONE status");
-  const uint64_t hb_ticks = 50'000ull * d.info().ticks_per_us;
+  const uint64_t hb_ticks = hb_us * d.info().ticks_per_us;
   check(log.done.end_tick <= start + hb_ticks + d.info().ticks_per_us * 1000,
         "stopped within the heartbeat timeout (+1 ms) after the last frame");
   const auto st = d.status();
