@@ -28,9 +28,12 @@ foreach(t appfab appfab_hil appfab_gadget usb_vlab_tests bench_usb_link)
 endforeach()
 add_custom_target(vlab_programs DEPENDS ${APPFAB_VLAB_TARGETS})
 
+# The limits are hang guards, not expectations: each scenario has its own (`# timeout:`), and the
+# whole run took 3.4-4.8 min of CTest time with the host's load average at 16-23, up to 6.5 min
+# with one more core kept busy (README.md); the VM is killed after 15 min, CTest after 20.
 if(APPFAB_BUILD_TESTS AND NOT APPFAB_SANITIZE)
   add_test(NAME vlab
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vlab.sh --bin ${CMAKE_BINARY_DIR}/bin --work ${CMAKE_BINARY_DIR}/vlab
-            --timeout 400)
-  set_tests_properties(vlab PROPERTIES TIMEOUT 600 LABELS "hil;vlab" RUN_SERIAL TRUE)
+            --timeout 900)
+  set_tests_properties(vlab PROPERTIES TIMEOUT 1200 LABELS "hil;vlab" RUN_SERIAL TRUE)
 endif()

@@ -1,6 +1,7 @@
-# timeout: 120
+# timeout: 300
 # Round-trip latency (64-byte frames) and echo throughput (4096-byte frames) over usb: and hid:.
-# Prints METRIC lines; the latency CDFs go to the share as SVG.
+# Prints METRIC lines; the latency CDFs go to the share as SVG. 500 round trips per link: with the
+# host loaded (load average ~22 and a core kept busy) this took 94 s, so the timeout is a hang guard.
 . /scenarios/gadget.inc
 gadget_start echo || exit 1
 rc=0

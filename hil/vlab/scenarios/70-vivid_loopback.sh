@@ -8,8 +8,8 @@
 # (vivid_loopback prints CHECK, FRAME, PHASE and METRIC lines, and the ENUM_FMT lists).
 # No check depends on the guest's speed: each picture is shown by restarting the output stream
 # and answered by a software trigger; the waits are for frames. The timeout above and
-# vivid_loopback's 60 s per frame only catch a hang: the scenario took 29 s with the host's load
-# average at 18 (README.md).
+# vivid_loopback's 60 s per frame only catch a hang: the scenario took 22-53 s, its longest wait
+# for a frame 1.45 s, with the host's load average at 16-23 (README.md, "Timing").
 set -e
 echo "kernel $(uname -r); guest load average $(cat /proc/loadavg)"
 cap="" out=""
