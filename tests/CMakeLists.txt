@@ -24,3 +24,11 @@ add_dependencies(lens_cli_tests appfab)
 
 appfab_add_test(capture_cli_tests SOURCES capture_cli/capture_cli_test.cpp LIBS appfab_test_support nlohmann_json::nlohmann_json)
 add_dependencies(capture_cli_tests appfab appfab_fw_sim)
+
+# Bad inputs, organised by class: a table of hostile files against every JSON reader.
+appfab_add_test(bad_input_tests SOURCES bad_inputs/json_readers_test.cpp
+  LIBS appfab::io appfab::fit appfab::recipe appfab::calibration appfab::capture appfab::camera appfab::device
+       appfab::optics appfab::lens appfab::cam appfab_test_support)
+appfab_add_test(bad_input_cli_tests SOURCES bad_inputs/cli_inputs_test.cpp
+  LIBS appfab::fit appfab::recipe appfab_test_support)
+add_dependencies(bad_input_cli_tests appfab)

@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "appfab/core/error.h"
 #include "appfab/core/paths.h"
+#include "appfab/io/json_file.h"
 
 namespace appfab::cam {
 namespace {
@@ -39,25 +39,15 @@ Range range(const nlohmann::json& j, const std::string& key, const std::string& 
 }  // namespace
 
 Machine load_machine_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(ErrorCode::kIo, "cannot read machine profile '" + path + "'");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const std::exception& e) {
-    throw Error(ErrorCode::kFormat, "'" + path + "': " + e.what());
-  }
-  if (!j.is_object() || j.value("format", "") != "appfab.cam_machine")
-    throw Error(ErrorCode::kFormat, "'" + path + "': format is not 'appfab.cam_machine'");
-  if (!j.contains("version") || !j["version"].is_number_integer() || j["version"].get<int>() != 1)
-    throw Error(ErrorCode::kFormat, "'" + path + "': unsupported version (this build reads version 1)");
+  const nlohmann::json j = read_json_file(path);
+  check_json_format(j, path, "appfab.cam_machine", 1);
   Machine m;
-  m.name = j.value("name", "");
-  m.description = j.value("description", "");
-  m.provenance = j.value("provenance", "");
-  m.send = j.value("send", "");
-  if (m.name.empty()) throw Error(ErrorCode::kFormat, "'" + path + "': missing field 'name'");
-  const std::string lang = j.value("language", "");
+  m.name = json_string(j, "name", path);
+  m.description = json_string_or(j, "description", "", path);
+  m.provenance = json_string_or(j, "provenance", "", path);
+  m.send = json_string_or(j, "send", "", path);
+  if (m.name.empty()) throw Error(ErrorCode::kFormat, "'" + path + "': field 'name' is empty");
+  const std::string lang = json_string(j, "language", path);
   if (lang == "rml1")
     m.language = Language::kRml1;
   else if (lang == "gcode")
@@ -78,8 +68,17 @@ Machine load_machine_file(const std::string& path) {
       m.work_y_mm <= 0 || m.z_travel_mm <= 0)
     throw Error(ErrorCode::kFormat,
                 "'" + path + "': work area, Z travel, coordinate step and rapid rates must be > 0");
-  if (j.contains("unconfirmed"))
-    for (const auto& u : j["unconfirmed"]) m.unconfirmed.push_back(u.get<std::string>());
+  if (j.contains("unconfirmed")) {
+    const nlohmann::json& u = j["unconfirmed"];
+    if (!u.is_array())
+      throw Error(ErrorCode::kFormat, "'" + path + "': field 'unconfirmed' must be an array of strings");
+    for (std::size_t k = 0; k < u.size(); ++k) {
+      if (!u[k].is_string())
+        throw Error(ErrorCode::kFormat, "'" + path + "': field 'unconfirmed[" + std::to_string(k) +
+                                            "]' must be a string, got " + u[k].type_name());
+      m.unconfirmed.push_back(u[k].get<std::string>());
+    }
+  }
   return m;
 }
 

@@ -14,6 +14,7 @@
 
 #include "appfab/core/error.h"
 #include "appfab/io/atomic_file.h"
+#include "appfab/io/json_file.h"
 
 namespace appfab::cam {
 namespace {
@@ -254,17 +255,9 @@ Surface load_surface(const std::string& path, double stl_pixel_mm, double lens_p
   } else if (ext == ".exr") {
     s.map = read_heightmap(path);
   } else if (ext == ".json") {
-    const std::string text = read_file(path);
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(text);
-    } catch (const std::exception& e) {
-      throw Error(ErrorCode::kFormat, "'" + path + "': " + e.what());
-    }
-    if (!j.is_object() || !j.contains("heightmap") || !j["heightmap"].is_string())
-      throw Error(ErrorCode::kFormat,
-                  "'" + path + "': missing field 'heightmap' (the lens's EXR height map)");
-    const auto hm = std::filesystem::path(path).parent_path() / j["heightmap"].get<std::string>();
+    const nlohmann::json j = read_json_file(path);
+    check_json_format(j, path, "appfab.lens", kLensFormatVersion);  // as the lens reader checks it
+    const auto hm = std::filesystem::path(path).parent_path() / json_string(j, "heightmap", path);
     s.map = read_heightmap(hm.string());
     s.source = hm.string();
     require(lens_pixel_mm > 0, "lens_pixel_mm", lens_pixel_mm, "must be > 0");

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <sstream>
@@ -10,6 +9,7 @@
 
 #include "appfab/core/error.h"
 #include "appfab/core/paths.h"
+#include "appfab/io/json_file.h"
 
 namespace appfab::cam {
 namespace {
@@ -39,25 +39,16 @@ double number(const std::string& spec, const std::string& field, const std::stri
 
 nlohmann::json tool_defaults(const std::string& kind) {
   const std::string path = data_path("cam/tools.json");
-  std::ifstream in(path);
-  if (!in) throw Error(ErrorCode::kIo, "cannot read '" + path + "'");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const std::exception& e) {
-    throw Error(ErrorCode::kFormat, "'" + path + "': " + e.what());
-  }
-  if (j.value("format", "") != "appfab.cam_tools" || j.value("version", 0) != 1)
-    throw Error(ErrorCode::kFormat, "'" + path + "': not an appfab.cam_tools version 1 file");
-  if (!j.contains("defaults") || !j["defaults"].contains(kind))
-    throw Error(ErrorCode::kFormat, "'" + path + "': missing field 'defaults." + kind + "'");
-  return j["defaults"][kind];
+  const nlohmann::json j = read_json_file(path);
+  check_json_format(j, path, "appfab.cam_tools", 1);
+  return json_member(json_member(j, "defaults", path), kind, path, "defaults");
 }
 
 }  // namespace
 
 Profile Tool::profile() const {
-  return {kind, radius_mm(), 0.5 * tip_flat_mm, std::tan(0.5 * included_angle_deg * std::numbers::pi / 180.0)};
+  return {kind, radius_mm(), 0.5 * tip_flat_mm,
+          std::tan(0.5 * included_angle_deg * std::numbers::pi / 180.0)};
 }
 
 double Profile::operator()(double r_mm) const {

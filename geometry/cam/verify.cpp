@@ -17,6 +17,7 @@
 #include "appfab/core/paths.h"
 #include "appfab/core/progress.h"
 #include "appfab/io/atomic_file.h"
+#include "appfab/io/json_file.h"
 #include "appfab/io/png.h"
 
 namespace appfab::cam {
@@ -291,11 +292,15 @@ VerifierTool verifier_tool(const std::string& spec) {
     if (f.size() == 4) {
       t.radius_mm = 0.5 * val(3);
     } else {
-      std::ifstream in(data_path("cam/tools.json"));
-      const auto j = nlohmann::json::parse(in, nullptr, false);
-      if (j.is_discarded() || !j.contains("defaults"))
-        throw Error(ErrorCode::kFormat, "data/cam/tools.json: unreadable");
-      t.radius_mm = 0.5 * j["defaults"]["vbit"].value("cutting_diameter_mm", 0.0);
+      const std::string tools = data_path("cam/tools.json");
+      const auto j = read_json_file(tools);
+      check_json_format(j, tools, "appfab.cam_tools", 1);
+      const auto& d = json_member(json_member(j, "defaults", tools), "vbit", tools, "defaults");
+      const auto& dia = json_member(d, "cutting_diameter_mm", tools, "defaults.vbit");
+      if (!dia.is_number())
+        throw Error(ErrorCode::kFormat,
+                    "'" + tools + "': field 'defaults.vbit.cutting_diameter_mm' must be a number");
+      t.radius_mm = 0.5 * dia.get<double>();
     }
   } else {
     throw Error(ErrorCode::kInvalidArgument,
@@ -440,8 +445,8 @@ double lowest_tip_within(double r, double ax, double ay, double az, double bx, d
 }
 
 struct SweepResult {
-  double depth_mm = 0;  // deepest cut
-  double rub_mm = 0;    // deepest material met above the cutting length (the shank's part)
+  double depth_mm = 0;                // deepest cut
+  double rub_mm = 0;                  // deepest material met above the cutting length (the shank's part)
   double rub_x_mm = 0, rub_y_mm = 0;  // where (the design's frame)
 };
 
@@ -545,6 +550,7 @@ Setup read_setup(const std::string& path, const std::string& text, bool gcode) {
       const std::string kv = text.substr(pos + tag.size(), end - pos - tag.size());
       const std::size_t eq = kv.find('=');
       if (eq != std::string::npos) {
+        check_json_depth(kv.substr(eq + 1), path);
         const auto v = nlohmann::json::parse(kv.substr(eq + 1), nullptr, false);
         if (!v.is_discarded()) j[kv.substr(0, eq)] = v;
       }
@@ -557,10 +563,8 @@ Setup read_setup(const std::string& path, const std::string& text, bool gcode) {
     throw Error(ErrorCode::kNotFound,
                 "'" + path + "': no set-up (stock, origin) found: no (appfab-setup ...) header and no '" +
                     side + "'");
-  const auto j = nlohmann::json::parse(read_file(side), nullptr, false);
-  if (j.is_discarded() || !j.contains("setup"))
-    throw Error(ErrorCode::kFormat, "'" + side + "': no 'setup' field");
-  return setup_fields(j["setup"], "'" + side + "'");
+  const auto j = read_json_file(side);
+  return setup_fields(json_member(j, "setup", side), "'" + side + "'");
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 
 #include "appfab/core/error.h"
 #include "appfab/io/atomic_file.h"
+#include "appfab/io/json_file.h"
 
 namespace appfab::lens {
 
@@ -102,7 +103,7 @@ DesignResult design_lens(const LensSetup& setup, const ImageF& source, const Ima
 }
 
 namespace {
-constexpr int kLensVersion = 1;
+constexpr int kLensVersion = kLensFormatVersion;
 
 nlohmann::json setup_json(const LensSetup& s) {
   return {{"lens_mm", s.lens_mm},
@@ -162,21 +163,13 @@ void write_lens_files(const std::string& dir, const LensSetup& setup, const std:
 }
 
 LensFile read_lens_json(const std::string& json_path) {
-  nlohmann::json doc;
-  try {
-    doc = nlohmann::json::parse(read_file(json_path));
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(ErrorCode::kFormat, "'" + json_path + "': not valid JSON (" + e.what() + ")");
-  }
-  if (!doc.is_object() || doc.value("format", "") != "appfab.lens")
-    throw Error(ErrorCode::kFormat, "'" + json_path + "': format is not 'appfab.lens'");
-  const int version = field<int>(doc, "version", json_path);
-  if (version > kLensVersion || version < 1)
-    throw Error(ErrorCode::kFormat, "'" + json_path + "': version " + std::to_string(version) +
-                                        " is not supported (this build reads up to " +
-                                        std::to_string(kLensVersion) + ")");
+  const nlohmann::json doc = read_json_file(json_path);
+  check_json_format(doc, json_path, "appfab.lens", kLensVersion);
   LensFile lf;
-  const auto& s = doc.at("setup");
+  const auto& s = json_member(doc, "setup", json_path);
+  if (!s.is_object())
+    throw Error(ErrorCode::kFormat,
+                "'" + json_path + "': field 'setup' must be an object, got " + s.type_name());
   lf.setup.lens_mm = field<double>(s, "lens_mm", json_path);
   lf.setup.facets = field<int>(s, "facets", json_path);
   lf.setup.microfacets = field<int>(s, "microfacets", json_path);
@@ -193,7 +186,8 @@ LensFile read_lens_json(const std::string& json_path) {
   } catch (const Error& e) {
     throw Error(ErrorCode::kFormat, "'" + json_path + "': setup: " + e.what());
   }
-  const auto rows = field<std::vector<std::vector<float>>>(doc.at("fpts"), "rows", json_path);
+  const auto rows =
+      field<std::vector<std::vector<float>>>(json_member(doc, "fpts", json_path), "rows", json_path);
   if (rows.size() != static_cast<std::size_t>(lf.setup.facets) * lf.setup.facets)
     throw Error(ErrorCode::kFormat,
                 "'" + json_path + "': fpts.rows has " + std::to_string(rows.size()) +

@@ -5,6 +5,7 @@
 
 #include "appfab/fit/validation.h"
 #include "appfab/io/atomic_file.h"
+#include "appfab/io/json_file.h"
 #include "appfab/io/measurement.h"
 #include "appfab/recipe/recipe.h"
 #include "cli.h"
@@ -14,8 +15,7 @@ namespace {
 
 // A concentrations file: an appfab.recipe, or a plain JSON object {pigment: fraction}.
 std::map<std::string, double> read_concentrations(const std::string& path) {
-  const auto doc = nlohmann::json::parse(read_file(path), nullptr, false);
-  if (doc.is_discarded()) throw Error(ErrorCode::kFormat, "'" + path + "': invalid JSON");
+  const auto doc = read_json_file(path);
   if (doc.is_object() && doc.contains("format")) return recipe::read_recipe(path).concentrations;
   if (!doc.is_object())
     throw Error(ErrorCode::kFormat, "'" + path + "': expected {pigment: fraction} or a recipe");
@@ -133,12 +133,12 @@ void register_bench(CLI::App& app, Globals&) {
     const fit::StudyResult r = fit::run_study(fit::table_a3_pigments(), v_opts);
     char rho_weight[32];
     std::snprintf(rho_weight, sizeof rho_weight, "%g", v_opts.rho_weight);
-    std::string command =
-        "appfab bench validate --photons " + std::to_string(v_opts.synth.photons) + " --targets " +
-        std::to_string(v_opts.targets) + " --seed " + std::to_string(v_opts.synth.seed) + " --local-rounds " +
-        std::to_string(v_opts.local_options.max_iterations) + " --local-lm-iterations " +
-        std::to_string(v_opts.local_options.pigment_fit.max_iterations) + " --rho-weight " +
-        rho_weight + (v_no_local ? " --no-local" : "");
+    std::string command = "appfab bench validate --photons " + std::to_string(v_opts.synth.photons) +
+                          " --targets " + std::to_string(v_opts.targets) + " --seed " +
+                          std::to_string(v_opts.synth.seed) + " --local-rounds " +
+                          std::to_string(v_opts.local_options.max_iterations) + " --local-lm-iterations " +
+                          std::to_string(v_opts.local_options.pigment_fit.max_iterations) + " --rho-weight " +
+                          rho_weight + (v_no_local ? " --no-local" : "");
     fit::write_study_report(r, v_opts, v_out, command);
     std::cout << read_file(v_out + "/fit_validation.md");
   });

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "appfab/core/bands.h"
 #include "appfab/fit/mixture.h"
 #include "appfab/io/measurement.h"
 #include "appfab/recipe/recipe.h"
@@ -112,6 +113,9 @@ void register_recipe(CLI::App& app, Globals&) {
     const auto t0 = std::chrono::steady_clock::now();
     const fit::PigmentSet s = fit::read_pigments(pigments_path);
     const Measurement target = read_measurement(target_path);
+    // The library checks this too (fit/mixture.h); here the message can name both files.
+    check_band_centres(s.band_centres_nm, "pigments '" + pigments_path + "'", target.band_centres_nm(),
+                       "target '" + target_path + "'");
     fit::ForwardModel model{&optics::RhoTable::builtin(), target.eta};
     model.rho_weight = rho_weight;
     const fit::MaterialFit tf = fit::fit_material(model, target, fit::SingleFitOptions{});

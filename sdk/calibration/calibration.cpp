@@ -7,9 +7,11 @@
 #include <numbers>
 
 #include "appfab/camera/records.h"
+#include "appfab/core/bands.h"
 #include "appfab/core/error.h"
 #include "appfab/core/version.h"
 #include "appfab/io/atomic_file.h"
+#include "appfab/io/json_file.h"
 #include "appfab/optics/fresnel.h"
 
 namespace appfab::calibration {
@@ -83,11 +85,10 @@ void Calibration::check_device(const std::string& serial, const camera::DeviceGe
                                                  geometry_hash + ", this run uses '" + geometry.name + "' (" +
                                                  geometry.hash() + ")");
   }
-  if (static_cast<int>(bands.size()) != geometry.band_count()) {
-    throw Error(ErrorCode::kInvalidArgument, "calibration " + id + " has " + std::to_string(bands.size()) +
-                                                 " bands, the device geometry " +
-                                                 std::to_string(geometry.band_count()));
-  }
+  std::vector<double> centres;
+  for (const auto& b : bands) centres.push_back(b.centre_nm);
+  check_band_centres(centres, "calibration " + id, geometry.band_centres_nm,
+                     "device geometry '" + geometry.name + "'");
 }
 
 nlohmann::json to_json(const Calibration& c) {
@@ -157,13 +158,7 @@ Calibration calibration_from_json(const nlohmann::json& j, const std::string& wh
 }
 
 Calibration read_calibration(const std::string& path) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(read_file(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(ErrorCode::kFormat, "'" + path + "': not valid JSON: " + e.what());
-  }
-  return calibration_from_json(j, path);
+  return calibration_from_json(read_json_file(path), path);
 }
 
 void write_calibration(const std::string& path, const Calibration& c) {

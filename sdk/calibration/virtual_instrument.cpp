@@ -10,6 +10,7 @@
 #include "appfab/capture/runner.h"
 #include "appfab/core/error.h"
 #include "appfab/io/atomic_file.h"
+#include "appfab/io/json_file.h"
 #include "appfab/optics/mc.h"
 #include "appfab/optics/qd.h"
 #include "appfab/optics/rho_table.h"
@@ -47,7 +48,7 @@ void remove_virtual_session(const std::string& dir) {
   bool ours = false;
   if (fs::exists(manifest)) {
     try {
-      const auto j = nlohmann::json::parse(read_file(manifest));
+      const auto j = read_json_file(manifest);
       ours = j.value("device", nlohmann::json::object()).value("uri", "") == "virtual" ||
              j.value("extra", nlohmann::json::object()).value("virtual_instrument", false);
     } catch (const std::exception&) {
@@ -82,7 +83,7 @@ void VirtualSample::validate(const std::string& where) const {
 }
 
 VirtualSample virtual_sample_from_json(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_object() || j.value("format", "") != "appfab.virtual_sample")
+  if (!j.is_object() || !j.contains("format") || j["format"] != "appfab.virtual_sample")
     bad(where, "format", "expected \"appfab.virtual_sample\"");
   if (!j.contains("version") || !j["version"].is_number_integer() || j["version"].get<int>() != 1) {
     bad(where, "version", "must be 1 (the newest this build reads)");
@@ -133,12 +134,7 @@ nlohmann::json to_json(const VirtualSample& s) {
 }
 
 VirtualSample read_virtual_sample(const std::string& path) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(read_file(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(ErrorCode::kFormat, "'" + path + "': not valid JSON: " + e.what());
-  }
+  const nlohmann::json j = read_json_file(path);
   return virtual_sample_from_json(j, path);
 }
 

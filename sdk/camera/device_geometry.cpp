@@ -4,10 +4,13 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "appfab/core/error.h"
 #include "appfab/core/paths.h"
 #include "appfab/io/atomic_file.h"
+#include "appfab/io/input_limits.h"
+#include "appfab/io/json_file.h"
 
 namespace appfab::camera {
 namespace {
@@ -30,7 +33,10 @@ double number(const nlohmann::json& j, const char* name, const std::string& wher
 int integer(const nlohmann::json& j, const char* name, const std::string& where, const std::string& prefix) {
   const auto& v = field(j, name, where, prefix);
   if (!v.is_number_integer()) bad(where, prefix + name, "not an integer");
-  return v.get<int>();
+  const auto i = v.get<std::int64_t>();
+  if (i < std::numeric_limits<int>::min() || i > std::numeric_limits<int>::max())
+    bad(where, prefix + name, v.dump() + " is out of range");
+  return static_cast<int>(i);
 }
 
 Roi roi_from(const nlohmann::json& j, const std::string& where, const std::string& prefix) {
@@ -72,6 +78,12 @@ double DeviceGeometry::fibre_centre_x_mm() const {
 
 void DeviceGeometry::validate(const std::string& where) const {
   if (width_px <= 0 || height_px <= 0) bad(where, "sensor.width_px/height_px", "must be > 0");
+  // Every frame of the run is a sensor-sized image: the image limits of io/input_limits.h hold.
+  try {
+    check_image_size("sensor", width_px, height_px);
+  } catch (const Error& e) {
+    bad(where, "sensor.width_px/height_px", e.what());
+  }
   if (bit_depth < 8 || bit_depth > 16)
     bad(where, "sensor.bit_depth", std::to_string(bit_depth) + ": must be 8..16");
   if (!(pixel_pitch_mm > 0)) bad(where, "sensor.pixel_pitch_mm", "must be > 0");
@@ -209,12 +221,7 @@ DeviceGeometry device_geometry_from_json(const nlohmann::json& j, const std::str
 }
 
 DeviceGeometry load_device_geometry(const std::string& path) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(read_file(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(ErrorCode::kFormat, "'" + path + "': not valid JSON: " + e.what());
-  }
+  const nlohmann::json j = read_json_file(path);
   return device_geometry_from_json(j, path);
 }
 

@@ -17,6 +17,7 @@
 #include "appfab/core/error.h"
 #include "appfab/core/version.h"
 #include "appfab/io/atomic_file.h"
+#include "appfab/io/json_file.h"
 #include "appfab/io/png.h"
 
 namespace appfab::capture {
@@ -28,13 +29,7 @@ using camera::format_error;
   format_error(where, field, why);
 }
 
-nlohmann::json parse_file(const std::string& path) {
-  try {
-    return nlohmann::json::parse(read_file(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(ErrorCode::kFormat, "'" + path + "': not valid JSON: " + e.what());
-  }
-}
+nlohmann::json parse_file(const std::string& path) { return read_json_file(path); }
 
 std::string now_utc() { return camera::utc_now_iso8601(); }
 
@@ -278,7 +273,7 @@ void Session::load() {
   if (!fs::exists(mpath))
     throw Error(ErrorCode::kNotFound, "'" + dir_ + "' is not a session folder (no session.json)");
   manifest_ = parse_file(mpath);
-  if (!manifest_.is_object() || manifest_.value("format", "") != "appfab.session") {
+  if (!manifest_.is_object() || !manifest_.contains("format") || manifest_["format"] != "appfab.session") {
     bad(mpath, "format", "expected \"appfab.session\"");
   }
   if (!manifest_.contains("version") || !manifest_["version"].is_number_integer() ||
@@ -286,8 +281,10 @@ void Session::load() {
     bad(mpath, "version", "must be 1 (the newest this build reads)");
   }
   if (!manifest_.contains("state") || !manifest_["state"].is_string()) bad(mpath, "state", "missing");
-  plan_from_json(manifest_.at("plan"), mpath + " (plan)");
-  camera::device_geometry_from_json(manifest_.at("geometry"), mpath + " (geometry)");
+  for (const char* part : {"plan", "geometry"})
+    if (!manifest_.contains(part)) bad(mpath, part, "missing");
+  plan_from_json(manifest_["plan"], mpath + " (plan)");
+  camera::device_geometry_from_json(manifest_["geometry"], mpath + " (geometry)");
   // Interrupted: still "capturing" but nobody running holds the lock (load() runs before resume()
   // takes the lock).
   const long pid = lock_pid(dir_);
@@ -473,10 +470,10 @@ std::vector<nlohmann::json> Session::events() const {
   while (std::getline(in, line)) lines.push_back(line);
   for (std::size_t i = 0; i < lines.size(); ++i) {
     try {
-      out.push_back(nlohmann::json::parse(lines[i]));
-    } catch (const nlohmann::json::exception&) {
+      out.push_back(parse_json(lines[i], path));
+    } catch (const Error& e) {
       if (i + 1 == lines.size()) break;  // a torn last line from an interrupted append
-      throw Error(ErrorCode::kFormat, "'" + path + "': line " + std::to_string(i + 1) + " is not valid JSON");
+      throw Error(e.code(), std::string(e.what()) + " (line " + std::to_string(i + 1) + ")");
     }
   }
   return out;

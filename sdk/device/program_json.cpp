@@ -8,6 +8,7 @@
 
 #include "appfab/core/error.h"
 #include "appfab/io/atomic_file.h"
+#include "appfab/io/json_file.h"
 
 namespace appfab::device {
 namespace {
@@ -77,7 +78,7 @@ std::string describe_verdict(const fw::Program& p, const fw::Verdict& v) {
 
 fw::Program program_from_json(const json& doc, const std::string& src, const fw::Limits& limits) {
   if (!doc.is_object()) format_error(src, "a program must be a JSON object");
-  if (doc.value("format", std::string()) != "appfab.program")
+  if (!doc.contains("format") || doc["format"] != "appfab.program")
     format_error(src, "format is " +
                           (doc.contains("format") ? doc["format"].dump() : std::string("missing")) +
                           ", expected \"appfab.program\"");
@@ -158,14 +159,7 @@ fw::Program program_from_json(const json& doc, const std::string& src, const fw:
 }
 
 fw::Program load_program(const std::string& path, const fw::Limits& limits) {
-  const std::string text = read_file(path);
-  json doc;
-  try {
-    doc = json::parse(text);
-  } catch (const json::exception& e) {
-    format_error(path, std::string("not valid JSON: ") + e.what());
-  }
-  return program_from_json(doc, path, limits);
+  return program_from_json(read_json_file(path), path, limits);
 }
 
 json program_to_json(const fw::Program& p) {

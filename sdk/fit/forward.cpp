@@ -11,6 +11,7 @@ BandTarget make_band_target(const Measurement& m, std::size_t band, std::array<d
   require(band < m.bands.size(), what + ": band index out of range");
   const BandMeasurement& b = m.bands[band];
   BandTarget t;
+  t.centre_nm = b.centre_nm;
   t.thickness_mm = m.thickness_mm;
   t.rho = b.rho;
   t.range_mm = range_mm;

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "appfab/core/bands.h"
 #include "appfab/core/progress.h"
 #include "mix_cost.h"
 
@@ -54,10 +55,11 @@ struct LinearCost {
   }
 };
 
+// Where the pigment set meets the target: the same bands, at the same centres.
 void check_bands(const PigmentSet& s, const std::vector<BandTarget>& targets) {
-  if (targets.size() != s.num_bands())
-    throw Error(ErrorCode::kInvalidArgument, "target has " + std::to_string(targets.size()) +
-                                                 " bands, the pigment set " + std::to_string(s.num_bands()));
+  std::vector<double> centres;
+  for (const auto& t : targets) centres.push_back(t.centre_nm);
+  check_band_centres(s.band_centres_nm, "the pigment set", centres, "the target measurement");
 }
 
 ceres::Solver::Options solver_options(int max_iterations) {
@@ -241,6 +243,8 @@ LocalResult local_recipe(const ForwardModel& model, const PreparedDatabase& db, 
                          const std::vector<BandTarget>& targets, const MixtureResult& global_recipe,
                          const LocalOptions& o) {
   o.validate();
+  check_band_centres(global.band_centres_nm, "the pigment set", db.band_centres_nm, "the database");
+  check_bands(global, targets);
   LocalResult r;
   r.mixture = global_recipe;
   r.pigments = global;

@@ -6,6 +6,7 @@
 
 #include "appfab/core/error.h"
 #include "appfab/io/atomic_file.h"
+#include "appfab/io/json_file.h"
 
 namespace appfab::fit {
 namespace {
@@ -143,10 +144,10 @@ void from_json(const nlohmann::json& j, PigmentSet& out) {
 }
 
 PigmentSet read_pigments(const std::string& path) {
-  const std::string content = read_file(path);
+  const json doc = read_json_file(path);
   try {
     PigmentSet p;
-    from_json(json::parse(content), p);
+    from_json(doc, p);
     return p;
   } catch (const Error& e) {
     throw Error(e.code(), "'" + path + "': " + e.what());

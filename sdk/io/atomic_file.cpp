@@ -10,8 +10,6 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
-#include <sstream>
 
 #include "appfab/core/error.h"
 
@@ -112,12 +110,67 @@ void append_file_durable(const std::string& path, std::string_view text) {
   if (err != 0) throw Error(ErrorCode::kIo, "cannot append to '" + path + "': " + std::strerror(err));
 }
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(ErrorCode::kIo, "cannot read '" + path + "': " + std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+namespace {
+
+void refuse_non_regular(const std::string& path, const struct stat& st) {
+  if (S_ISDIR(st.st_mode)) throw Error(ErrorCode::kIo, "cannot read '" + path + "': is a directory");
+  if (!S_ISREG(st.st_mode))
+    throw Error(ErrorCode::kIo, "cannot read '" + path + "': not a regular file (a device, pipe or socket)");
+}
+
+}  // namespace
+
+void check_regular_file(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) {
+    const int err = errno;
+    throw Error(ErrorCode::kIo, "cannot read '" + path + "': " + std::strerror(err));
+  }
+  refuse_non_regular(path, st);
+}
+
+std::string read_file(const std::string& path, std::uint64_t max_bytes) {
+  // O_NONBLOCK: opening a FIFO for reading must not wait for a writer; it is refused below.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+  if (fd < 0) {
+    const int err = errno;
+    throw Error(ErrorCode::kIo, "cannot read '" + path + "': " + std::strerror(err));
+  }
+  struct FdCloser {
+    int fd;
+    ~FdCloser() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) {
+    const int err = errno;
+    throw Error(ErrorCode::kIo, "cannot read '" + path + "': " + std::strerror(err));
+  }
+  refuse_non_regular(path, st);
+  const auto too_big = [&](const std::string& size) {
+    return Error(ErrorCode::kFormat, "'" + path + "': " + size + " is larger than the " +
+                                         format_bytes(max_bytes) + " this kind of file may hold");
+  };
+  if (static_cast<std::uint64_t>(st.st_size) > max_bytes)
+    throw too_big(format_bytes(static_cast<std::uint64_t>(st.st_size)));
+  // Regular files do not block; clear O_NONBLOCK anyway so read() behaves as documented.
+  ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+  std::string out;
+  out.reserve(static_cast<std::size_t>(st.st_size));
+  char buf[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      const int err = errno;
+      throw Error(ErrorCode::kIo, "cannot read '" + path + "': " + std::strerror(err));
+    }
+    if (n == 0) break;
+    // A file whose stat() size is 0 or stale (/proc, a file that grows) is capped here.
+    if (out.size() + static_cast<std::size_t>(n) > max_bytes)
+      throw too_big("more than " + format_bytes(max_bytes));
+    out.append(buf, static_cast<std::size_t>(n));
+  }
+  return out;
 }
 
 }  // namespace appfab

@@ -16,6 +16,7 @@
 
 #include "appfab/core/error.h"
 #include "appfab/io/atomic_file.h"
+#include "appfab/io/input_limits.h"
 
 namespace appfab {
 
@@ -92,16 +93,24 @@ void write_exr(const std::string& path, const ExrImage& image) {
 }
 
 ExrImage read_exr(const std::string& path) {
-  if (!std::filesystem::exists(path))
-    throw Error(ErrorCode::kIo, "cannot open EXR '" + path + "': no such file");
+  check_regular_file(path);  // a FIFO would block the decoder, a directory confuse it
   ExrImage image;
   try {
     Imf::InputFile file(path.c_str());
     const Imf::Header& header = file.header();
     const Imath::Box2i dw = header.dataWindow();
-    image.width = dw.max.x - dw.min.x + 1;
-    image.height = dw.max.y - dw.min.y + 1;
-    if (image.width <= 0 || image.height <= 0) throw Error(ErrorCode::kFormat, "EXR '" + path + "' is empty");
+    // The data window's size, checked (in 64 bits: the corners are any ints) before allocating.
+    const std::int64_t w = std::int64_t{dw.max.x} - dw.min.x + 1, h = std::int64_t{dw.max.y} - dw.min.y + 1;
+    check_image_size("EXR '" + path + "'", w, h);
+    image.width = static_cast<int>(w);
+    image.height = static_cast<int>(h);
+    std::int64_t channels = 0;
+    for (auto it = header.channels().begin(); it != header.channels().end(); ++it) ++channels;
+    if (channels * w * h > kMaxImageSamples)
+      throw Error(ErrorCode::kFormat, "EXR '" + path + "': " + std::to_string(channels) + " channels of " +
+                                          std::to_string(w) + " x " + std::to_string(h) +
+                                          " pixels exceed the limit of " + std::to_string(kMaxImageSamples) +
+                                          " samples");
     for (auto it = header.begin(); it != header.end(); ++it) {
       const std::string name = it.name();
       if (auto* i = dynamic_cast<const Imf::IntAttribute*>(&it.attribute()))

@@ -7,6 +7,7 @@
 
 #include "appfab/core/error.h"
 #include "appfab/io/atomic_file.h"
+#include "appfab/io/json_file.h"
 
 namespace appfab {
 namespace {
@@ -196,8 +197,8 @@ void to_json(nlohmann::json& j, const Measurement& m) {
 void from_json(const nlohmann::json& j, Measurement& m) { m = parse_measurement(j); }
 
 Measurement read_measurement(const std::string& path) {
-  const std::string content = read_file(path);
-  return with_file_context(path, [&] { return parse_measurement(json::parse(content)); });
+  const json doc = read_json_file(path);
+  return with_file_context(path, [&] { return parse_measurement(doc); });
 }
 
 void write_measurement(const std::string& path, const Measurement& m) {
@@ -340,9 +341,9 @@ Database parse_database(const json& j, const std::string& folder) {
 void from_json(const nlohmann::json& j, Database& db) { db = parse_database(j, ""); }
 
 Database read_database(const std::string& path) {
-  const std::string content = read_file(path);
+  const json doc = read_json_file(path);
   const std::string folder = std::filesystem::path(path).parent_path().string();
-  return with_file_context(path, [&] { return parse_database(json::parse(content), folder); });
+  return with_file_context(path, [&] { return parse_database(doc, folder); });
 }
 
 void write_database(const std::string& path, const Database& db) {

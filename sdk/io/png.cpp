@@ -11,6 +11,7 @@
 
 #include "appfab/core/error.h"
 #include "appfab/io/atomic_file.h"
+#include "appfab/io/input_limits.h"
 
 namespace appfab {
 namespace {
@@ -82,6 +83,7 @@ void write_rows(const std::string& path, int width, int height, int channels, in
 }  // namespace
 
 ImageF read_png(const std::string& path) {
+  check_regular_file(path);  // a FIFO would block fopen, a directory read as "not a PNG"
   FilePtr f(std::fopen(path.c_str(), "rb"));
   if (!f) throw Error(ErrorCode::kIo, "cannot open PNG '" + path + "': " + std::strerror(errno));
   png_byte sig[8];
@@ -106,6 +108,14 @@ ImageF read_png(const std::string& path) {
   png_init_io(png, f.get());
   png_set_sig_bytes(png, 8);
   png_read_info(png, info);
+  // The IHDR's declared size, checked before a byte of pixels is allocated (a small file can
+  // declare 20000 x 20000).
+  try {
+    check_image_size("PNG '" + path + "'", png_get_image_width(png, info), png_get_image_height(png, info));
+  } catch (const Error&) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    throw;
+  }
   const int color = png_get_color_type(png, info);
   const int depth = png_get_bit_depth(png, info);
   if (color == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);

@@ -14,6 +14,7 @@
 #include "appfab/core/progress.h"
 #include "appfab/core/version.h"
 #include "appfab/io/atomic_file.h"
+#include "appfab/io/json_file.h"
 #include "appfab/optics/fresnel.h"
 #include "appfab/optics/rte_slab.h"
 
@@ -182,19 +183,9 @@ void RhoTable::save(const std::string& path, const std::string& command) const {
 }
 
 RhoTable RhoTable::load(const std::string& path) {
-  nlohmann::json doc;
+  const nlohmann::json doc = read_json_file(path);
+  check_json_format(doc, path, kFormat, kVersion);
   try {
-    doc = nlohmann::json::parse(read_file(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(ErrorCode::kFormat, "'" + path + "': not valid JSON (" + e.what() + ")");
-  }
-  try {
-    if (doc.value("format", "") != kFormat)
-      throw Error(ErrorCode::kFormat, "'" + path + "': format is not '" + kFormat + "'");
-    const int ver = doc.at("version").get<int>();
-    if (ver > kVersion || ver < 1)
-      throw Error(ErrorCode::kFormat, "'" + path + "': version " + std::to_string(ver) +
-                                          " is not supported (max " + std::to_string(kVersion) + ")");
     RhoTable t;
     t.eta_ = doc.at("eta").get<double>();
     t.quadrature_points_ = doc.value("quadrature_points", 0);

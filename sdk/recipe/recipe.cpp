@@ -6,6 +6,7 @@
 
 #include "appfab/core/error.h"
 #include "appfab/io/atomic_file.h"
+#include "appfab/io/json_file.h"
 
 namespace appfab::recipe {
 namespace {
@@ -88,10 +89,10 @@ void from_json(const nlohmann::json& j, Recipe& r) {
 }
 
 Recipe read_recipe(const std::string& path) {
-  const std::string content = read_file(path);
+  const json doc = read_json_file(path);
   try {
     Recipe r;
-    from_json(json::parse(content), r);
+    from_json(doc, r);
     return r;
   } catch (const Error& e) {
     throw Error(e.code(), "'" + path + "': " + e.what());

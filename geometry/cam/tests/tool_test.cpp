@@ -2,11 +2,17 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
 #include <numbers>
 
 #include "appfab/cam/machine.h"
 #include "appfab/core/error.h"
+#include "appfab/core/paths.h"
+#include "appfab/io/atomic_file.h"
 
 namespace appfab::cam {
 namespace {
@@ -71,6 +77,40 @@ TEST(Machine, LoadsBothProfiles) {
   const Machine g = load_machine("generic-gcode");
   EXPECT_EQ(g.language, Language::kGcode);
   EXPECT_LT(g.feed_xy_mm_per_s.min, g.feed_xy_mm_per_s.max);
+}
+
+// A profile whose fields have the wrong JSON type fails with appfab::Error naming the file and the
+// field, never nlohmann's raw type_error.
+TEST(Machine, WrongTypesNameTheFileAndField) {
+  const auto dir = std::filesystem::temp_directory_path() / ("appfab_machine_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "m.json").string();
+  const std::string good = read_file(data_path("cam/machines/roland-egx600.json"));
+  struct Edit {
+    const char* field;
+    nlohmann::json value;
+    const char* says;
+  };
+  for (const Edit& e :
+       {Edit{"name", 42, "field 'name' must be a string, got number 42"},
+        Edit{"language", nlohmann::json::array(), "field 'language' must be a string"},
+        Edit{"description", true, "field 'description' must be a string"},
+        Edit{"unconfirmed", nlohmann::json::array({1}), "field 'unconfirmed[0]' must be a string"},
+        Edit{"version", "1", "field 'version' must be an integer"}}) {
+    auto j = nlohmann::json::parse(good);
+    j[e.field] = e.value;
+    write_file_atomic(path, j.dump());
+    try {
+      load_machine_file(path);
+      ADD_FAILURE() << e.field;
+    } catch (const Error& err) {
+      EXPECT_EQ(err.code(), ErrorCode::kFormat);
+      EXPECT_NE(std::string(err.what()).find("'" + path + "': " + e.says), std::string::npos) << err.what();
+    } catch (const std::exception& x) {
+      ADD_FAILURE() << "raw library error for '" << e.field << "': " << x.what();
+    }
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Machine, UnknownNameListsTheKnownOnes) {

@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "appfab/core/error.h"
 #include "appfab/io/atomic_file.h"
@@ -106,6 +109,33 @@ TEST(Design, LensJsonRoundTrip) {
     FAIL();
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("bad.json"), std::string::npos);
+  }
+  std::filesystem::remove_all(dir);
+}
+
+// A lens.json with the right header but without its "setup" or "fpts" object, or with them of the
+// wrong type: appfab::Error naming the file and the field, never nlohmann's out_of_range.
+TEST(Design, LensJsonWithoutSetupNamesTheField) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("appfab_lens_nosetup_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "lens.json").string();
+  for (const auto& [doc, says] : std::vector<std::pair<std::string, std::string>>{
+           {R"({"format": "appfab.lens", "version": 1})", "missing field 'setup'"},
+           {R"({"format": "appfab.lens", "version": 1, "setup": 5})", "field 'setup' must be an object"},
+           {R"({"format": "appfab.lens", "version": 1, "setup": {"lens_mm": 100}})",
+            "missing field 'facets'"},
+       }) {
+    write_file_atomic(path, doc);
+    try {
+      read_lens_json(path);
+      ADD_FAILURE() << doc;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), ErrorCode::kFormat);
+      EXPECT_NE(std::string(e.what()).find("'" + path + "': " + says), std::string::npos) << e.what();
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "raw library error: " << e.what();
+    }
   }
   std::filesystem::remove_all(dir);
 }

@@ -192,3 +192,21 @@ TEST(FitRange, ShrinksToTheStraightPartOfLogRR) {
 
 }  // namespace
 }  // namespace appfab::calibration
+
+// A calibration whose band 0 sits at 999 nm (id recomputed, so the file is self-consistent) must
+// not be applied to the device's 450 nm band: the centres are compared where the two meet.
+TEST(Calibration, BandCentresMustMatchTheDeviceGeometry) {
+  const DeviceGeometry g = camera::default_device_geometry();
+  std::vector<HdrImage> gray(5, reflectance_image(g, 1e5, 1, 0.5));
+  Calibration cal = calibrate_gray_target(gray, g, std::vector<double>(5, 0.5), "SIM-0001");
+  ASSERT_DOUBLE_EQ(g.band_centres_nm[0], 450.0);
+  cal.bands[0].centre_nm = 450.4;  // within 0.5 nm: rounding in a hand-written file
+  cal.id = cal.compute_id();
+  EXPECT_NO_THROW(cal.check_device("SIM-0001", g));
+  cal.bands[0].centre_nm = 999.0;
+  cal.id = cal.compute_id();
+  const std::string e = error_of([&] { cal.check_device("SIM-0001", g); });
+  EXPECT_NE(e.find("band 0: 999 nm in calibration " + cal.id + " but 450 nm in device geometry"),
+            std::string::npos)
+      << e;
+}

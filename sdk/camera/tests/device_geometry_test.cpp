@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
+#include <utility>
+#include <vector>
+
 #include "appfab/camera/camera.h"
 #include "appfab/core/error.h"
 
@@ -55,6 +59,28 @@ TEST(DeviceGeometry, BadFilesAreNamedWithTheirField) {
   EXPECT_NE(
       error_of([] { load_device_geometry("/nonexistent/geometry.json"); }).find("/nonexistent/geometry.json"),
       std::string::npos);
+}
+
+// Every frame of a run is sensor-sized: a 40000 x 40000 sensor (6.4 GB per 32-bit frame) is refused
+// when the geometry is read, by the image limits of io/input_limits.h; so is a width past int.
+TEST(DeviceGeometry, SensorSizeIsBoundedByTheImageLimits) {
+  const nlohmann::json j = to_json(default_device_geometry());
+  for (const auto& [w, h] :
+       std::vector<std::pair<std::int64_t, std::int64_t>>{{40000, 40000}, {8193, 8192}}) {
+    auto big = j;
+    big["sensor"]["width_px"] = w;
+    big["sensor"]["height_px"] = h;
+    const std::string e = error_of([&] { device_geometry_from_json(big, "g.json"); });
+    EXPECT_NE(e.find("'g.json': field 'sensor.width_px/height_px': sensor: " + std::to_string(w) + " x " +
+                     std::to_string(h) + " pixels"),
+              std::string::npos)
+        << e;
+    EXPECT_NE(e.find("exceeds the limit"), std::string::npos) << e;
+  }
+  auto wrapped = j;
+  wrapped["sensor"]["width_px"] = 4294968096LL;  // 2^32 + 800: wraps to 800 in an int
+  const std::string e = error_of([&] { device_geometry_from_json(wrapped, "g.json"); });
+  EXPECT_NE(e.find("sensor.width_px': 4294968096 is out of range"), std::string::npos) << e;
 }
 
 TEST(Frame, ValidationNamesMisSizedAndOutOfRangeFrames) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <limits>
 
 #include "appfab/core/error.h"
@@ -90,6 +91,33 @@ TEST(Mixture, BandCountMismatchIsAnError) {
   const PigmentSet s = table_a3_pigments();
   std::vector<BandTarget> two(2);
   EXPECT_THROW(evaluate_mixture(model, s, two, s.concentration_vector({})), Error);
+}
+
+// Pigments measured at 400/500/600 nm applied to a target at Table A.3's 465/530/630 nm: the
+// counts agree, the bands do not. Every mixture entry point refuses it, naming the first band.
+TEST(Mixture, BandCentresOfPigmentsAndTargetMustMatch) {
+  const ForwardModel model;
+  PigmentSet s = table_a3_pigments();
+  const Measurement target = qd_target(model, s, s.concentration_vector({{"white", 1e-3}}), 5.0);
+  std::vector<BandTarget> targets;
+  for (std::size_t b = 0; b < target.bands.size(); ++b)
+    targets.push_back(make_band_target(target, b, {1.0, 10.0}, "t"));
+  const auto c = s.concentration_vector({});
+  EXPECT_NO_THROW(evaluate_mixture(model, s, targets, c));
+  s.band_centres_nm = {400, 500, 600};
+  for (const auto& call : std::vector<std::function<void()>>{
+           [&] { evaluate_mixture(model, s, targets, c); },
+           [&] { optimise_mixture(model, s, targets, c, MixtureOptions{}); }}) {
+    try {
+      call();
+      ADD_FAILURE() << "pigments at 400/500/600 nm were applied to a 465/530/630 nm target";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), ErrorCode::kInvalidArgument);
+      EXPECT_NE(std::string(e.what()).find("band 0: 400 nm in the pigment set but 465 nm in the target"),
+                std::string::npos)
+          << e.what();
+    }
+  }
 }
 
 }  // namespace

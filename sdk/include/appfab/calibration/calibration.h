@@ -65,7 +65,8 @@ struct Calibration {
   nlohmann::json provenance = nlohmann::json::object();
 
   void validate(const std::string& where = "calibration") const;  // Error(kFormat)
-  // Error(kInvalidArgument) when this calibration was made on another device or geometry.
+  // Error(kInvalidArgument) when this calibration was made on another device or geometry, or when
+  // its band centres differ from the geometry's (check_band_centres, core/bands.h).
   void check_device(const std::string& device_serial, const camera::DeviceGeometry& geometry) const;
   std::string compute_id() const;
 };

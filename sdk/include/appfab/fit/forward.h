@@ -61,6 +61,7 @@ struct ForwardModel {
 };
 
 struct BandTarget {
+  double centre_nm = 0.0;  // the measured band's centre, compared with the pigment set's (core/bands.h)
   double thickness_mm = 0.0;
   double rho = 0.0;                  // ρ̄
   std::vector<double> r_mm, weight;  // samples in [r0, r1] and trapezoid weights / (r1 − r0)
@@ -80,7 +81,8 @@ template <typename T>
 void appearance_residuals(const ForwardModel& model, const BandTarget& target, const T& albedo,
                           const T& sigma_t_per_mm, T* out) {
   const std::size_t n = target.r_mm.size();
-  out[n] = std::sqrt(model.rho_weight) * (model.rho(albedo, sigma_t_per_mm, target.thickness_mm) - T(target.rho));
+  out[n] =
+      std::sqrt(model.rho_weight) * (model.rho(albedo, sigma_t_per_mm, target.thickness_mm) - T(target.rho));
   if (n == 0) return;
   model.profile(albedo, sigma_t_per_mm, target.thickness_mm, target.r_mm, out);
   T mu(0.0);

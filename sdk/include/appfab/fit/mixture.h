@@ -17,8 +17,9 @@
 //   local_recipe(): §3.6 — up to max_iterations rounds of fit_local_pigments (weights from the
 //   current recipe, k_reg) then optimise_mixture with the local Σ, starting from the global recipe;
 //   stops early when no concentration changes by more than tolerance × the largest concentration.
-//   Errors: Error(kInvalidArgument) naming the option or a band mismatch between target and Σ;
-//   Error(kNumerical) when Ceres fails.
+//   Errors: Error(kInvalidArgument) naming the option, or naming the first band whose centre differs
+//   (by more than kBandCentreToleranceNm, core/bands.h) between the target and Σ, or, for
+//   local_recipe, between Σ and the database; Error(kNumerical) when Ceres fails.
 #pragma once
 
 #include <map>
