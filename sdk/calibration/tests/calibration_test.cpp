@@ -190,9 +190,6 @@ TEST(FitRange, ShrinksToTheStraightPartOfLogRR) {
   EXPECT_THROW(find_fit_range(p, o), Error);
 }
 
-}  // namespace
-}  // namespace appfab::calibration
-
 // A calibration whose band 0 sits at 999 nm (id recomputed, so the file is self-consistent) must
 // not be applied to the device's 450 nm band: the centres are compared where the two meet.
 TEST(Calibration, BandCentresMustMatchTheDeviceGeometry) {
@@ -210,3 +207,7 @@ TEST(Calibration, BandCentresMustMatchTheDeviceGeometry) {
             std::string::npos)
       << e;
 }
+
+}  // namespace
+}  // namespace appfab::calibration
+

@@ -102,7 +102,7 @@ TEST(Mixture, BandCentresOfPigmentsAndTargetMustMatch) {
   std::vector<BandTarget> targets;
   for (std::size_t b = 0; b < target.bands.size(); ++b)
     targets.push_back(make_band_target(target, b, {1.0, 10.0}, "t"));
-  const auto c = s.concentration_vector({});
+  const auto c = s.concentration_vector({{"white", 1e-3}});
   EXPECT_NO_THROW(evaluate_mixture(model, s, targets, c));
   s.band_centres_nm = {400, 500, 600};
   for (const auto& call : std::vector<std::function<void()>>{
