@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,8 @@ struct Reader {
   std::string file_name;  // what the reader opens inside the test folder
   std::function<void(const std::string& path)> read;
 };
+
+void PrintTo(const Reader& r, std::ostream* os) { *os << r.name; }
 
 std::vector<Reader> readers() {
   const auto parent = [](const std::string& p) { return fs::path(p).parent_path().string(); };
@@ -147,6 +150,8 @@ struct Param {
   Reader reader;
   Case bad;
 };
+
+void PrintTo(const Param& p, std::ostream* os) { *os << p.reader.name << " / " << p.bad.name; }
 
 class JsonReaderBadInput : public ::testing::TestWithParam<Param> {};
 

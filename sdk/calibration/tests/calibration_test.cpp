@@ -190,6 +190,26 @@ TEST(FitRange, ShrinksToTheStraightPartOfLogRR) {
   EXPECT_THROW(find_fit_range(p, o), Error);
 }
 
+// A complete calibration whose free "provenance" nests 100,000 deep: the reader used to build the
+// DOM, then hash it (compute_id dumps recursively) and overflow the stack. Now the depth is counted
+// over the text first and the file is refused by name.
+TEST(Calibration, DeeplyNestedProvenanceIsRefusedBeforeHashing) {
+  const DeviceGeometry g = camera::default_device_geometry();
+  std::vector<HdrImage> gray(5, reflectance_image(g, 1e5, 1, 0.5));
+  const Calibration cal = calibrate_gray_target(gray, g, std::vector<double>(5, 0.5), "SIM-0001");
+  const auto dir = std::filesystem::temp_directory_path() / ("appfab_cal_deep_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "cal.json").string();
+  auto j = to_json(cal);
+  j["provenance"] = "DEEP";
+  std::string text = j.dump();
+  text.replace(text.find("\"DEEP\""), 6, std::string(100000, '[') + std::string(100000, ']'));
+  write_file_atomic(path, text);
+  const std::string e = error_of([&] { read_calibration(path); });
+  EXPECT_NE(e.find("'" + path + "': JSON nests deeper than the limit of 64"), std::string::npos) << e;
+  std::filesystem::remove_all(dir);
+}
+
 // A calibration whose band 0 sits at 999 nm (id recomputed, so the file is self-consistent) must
 // not be applied to the device's 450 nm band: the centres are compared where the two meet.
 TEST(Calibration, BandCentresMustMatchTheDeviceGeometry) {
@@ -210,4 +230,3 @@ TEST(Calibration, BandCentresMustMatchTheDeviceGeometry) {
 
 }  // namespace
 }  // namespace appfab::calibration
-
