@@ -120,5 +120,29 @@ TEST(Mixture, BandCentresOfPigmentsAndTargetMustMatch) {
   }
 }
 
+// The local method (§3.6) meets a third file: the database. Its bands must be the pigment set's.
+TEST(Mixture, LocalRecipeRefusesADatabaseAtOtherBandCentres) {
+  const ForwardModel model;
+  const PigmentSet s = table_a3_pigments();
+  const Measurement target = qd_target(model, s, s.concentration_vector({{"white", 1e-3}}), 5.0);
+  std::vector<BandTarget> targets;
+  for (std::size_t b = 0; b < target.bands.size(); ++b)
+    targets.push_back(make_band_target(target, b, {1.0, 10.0}, "t"));
+  PreparedDatabase db;
+  db.components = s.components;
+  db.base = s.base;
+  db.band_centres_nm = {400, 500, 600};
+  MixtureResult global;
+  global.c = s.concentration_vector({{"white", 1e-3}});
+  try {
+    local_recipe(model, db, s, targets, global, LocalOptions{});
+    ADD_FAILURE() << "a database at 400/500/600 nm was used with pigments at 465/530/630 nm";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("band 0: 465 nm in the pigment set but 400 nm in the database"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace appfab::fit
