@@ -20,9 +20,9 @@ namespace appfab {
 // Any file read whole (toolpaths, STL meshes, session events, frames hashed for resume): 1 GiB.
 inline constexpr std::uint64_t kMaxFileBytes = std::uint64_t{1} << 30;
 // A JSON document (measurement, database, calibration, program, pigments, recipe, lens.json, ...):
-// 128 MiB of text, which nlohmann's DOM turns into about 1-2 GiB of memory.
+// 128 MiB of text (two bands of 10^6 profile samples); the DOM takes several times that in memory.
 inline constexpr std::uint64_t kMaxJsonFileBytes = std::uint64_t{128} << 20;
-// Nesting depth of a JSON document (arrays and objects); appfab's own files nest at most 8 deep.
+// Nesting depth of a JSON document (arrays and objects); appfab's own files nest at most 6 deep.
 inline constexpr int kMaxJsonDepth = 64;
 // Images (PNG, EXR, height maps) and sensor sizes: each side and the pixel count (8192² = 2^26:
 // 256 MiB per float channel).
