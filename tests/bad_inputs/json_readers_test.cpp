@@ -4,6 +4,7 @@
 // and a message naming the file and the field or limit (docs/conventions.md, "Input limits").
 // One table of hostile files (kCases) runs against one table of readers (readers()).
 #include <gtest/gtest.h>
+#include <stdlib.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -18,6 +19,7 @@
 #include "appfab/calibration/virtual_instrument.h"
 #include "appfab/cam/machine.h"
 #include "appfab/cam/surface.h"
+#include "appfab/cam/tool.h"
 #include "appfab/camera/device_geometry.h"
 #include "appfab/capture/session.h"
 #include "appfab/core/error.h"
@@ -67,6 +69,16 @@ std::vector<Reader> readers() {
       {"virtual_sample", "appfab.virtual_sample", "sample.json",
        [](const std::string& p) { calibration::read_virtual_sample(p); }},
       {"rho_table", "appfab.rho_table", "rho.json", [](const std::string& p) { optics::RhoTable::load(p); }},
+      // The tool defaults behind every tool spec: <data>/cam/tools.json.
+      {"tool_defaults", "appfab.cam_tools", "data/cam/tools.json",
+       [](const std::string& p) {
+         const std::string data = fs::path(p).parent_path().parent_path().string();
+         ::setenv("APPFAB_DATA_DIR", data.c_str(), 1);
+         struct Unset {
+           ~Unset() { ::unsetenv("APPFAB_DATA_DIR"); }
+         } unset;
+         cam::parse_tool("flat:3");
+       }},
   };
 }
 
@@ -159,6 +171,7 @@ TEST_P(JsonReaderBadInput, FailsWithTheCodeAndNamesTheFile) {
   const Param& prm = GetParam();
   testing::TempDir dir("appfab_bad_json_" + prm.reader.name + "_" + prm.bad.name);
   const std::string path = dir / prm.reader.file_name;
+  fs::create_directories(fs::path(path).parent_path());
   prm.bad.make(path, prm.reader.format);
   try {
     prm.reader.read(path);
@@ -193,6 +206,7 @@ TEST_P(JsonReaderAtTheDepthLimit, IsNotADepthError) {
   const Reader& r = GetParam();
   testing::TempDir dir("appfab_json_at_limit_" + r.name);
   const std::string path = dir / r.file_name;
+  fs::create_directories(fs::path(path).parent_path());
   write(path, "{\"format\": \"" + r.format + "\", \"version\": 1, \"x\": " + nested(kMaxJsonDepth - 1) + "}");
   std::string msg = "(accepted)";
   try {
