@@ -169,7 +169,8 @@ class JsonReaderBadInput : public ::testing::TestWithParam<Param> {};
 
 TEST_P(JsonReaderBadInput, FailsWithTheCodeAndNamesTheFile) {
   const Param& prm = GetParam();
-  testing::TempDir dir("appfab_bad_json_" + prm.reader.name + "_" + prm.bad.name);
+  // The folder is named after the reader only: the messages are searched for words like "format".
+  testing::TempDir dir("appfab_bad_json_" + prm.reader.name);
   const std::string path = dir / prm.reader.file_name;
   fs::create_directories(fs::path(path).parent_path());
   prm.bad.make(path, prm.reader.format);
