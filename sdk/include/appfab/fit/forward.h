@@ -71,6 +71,7 @@ struct ForwardModel {
 };
 
 struct BandTarget {
+  double centre_nm = 0.0;  // the measured band's centre, compared with the pigment set's (core/bands.h)
   double thickness_mm = 0.0;
   double rho = 0.0;                  // ρ̄
   std::vector<double> r_mm, weight;  // samples in [r0, r1] and trapezoid weights / (r1 − r0)
