@@ -24,3 +24,9 @@ add_dependencies(lens_cli_tests appfab)
 
 appfab_add_test(capture_cli_tests SOURCES capture_cli/capture_cli_test.cpp LIBS appfab_test_support nlohmann_json::nlohmann_json)
 add_dependencies(capture_cli_tests appfab appfab_fw_sim)
+
+# One lens through the CAM's three inputs (lens.json, EXR height map, STL): plan and verify each.
+appfab_add_test(cam_routes_cli_tests SOURCES cam/cam_routes_cli_test.cpp
+  LIBS appfab_test_support nlohmann_json::nlohmann_json LABELS cam)
+add_dependencies(cam_routes_cli_tests appfab)
+target_compile_definitions(cam_routes_cli_tests PRIVATE APPFAB_TEST_DATA_DIR="${APPFAB_DATA_DIR}")

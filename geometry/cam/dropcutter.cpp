@@ -8,17 +8,17 @@
 
 namespace appfab::cam {
 
-namespace {
 // A sample at the tool's radius counts as under the tool (the verifier's r <= R), also when rounding
-// puts it a hair outside: samples up to R + 1 nm are taken (the profile clamps r to R).
-double reach2(double R) { return (R + 1e-6) * (R + 1e-6); }
-}  // namespace
-
-DropCutter::DropCutter(const HeightMap& map, const Tool& tool, double floor_z_mm)
-    : map_(map), tool_(tool), floor_(floor_z_mm) {
+// puts it a hair outside, and so do samples within the rim margin beyond it (dropcutter.h): samples
+// up to R + margin are taken (the profile clamps r to R).
+DropCutter::DropCutter(const HeightMap& map, const Tool& tool, double floor_z_mm, double rim_margin_mm)
+    : map_(map), tool_(tool), floor_(floor_z_mm), margin_(rim_margin_mm) {
   map_.validate();
   tool_.validate();
   require(std::isfinite(floor_z_mm), "floor_z_mm", floor_z_mm, "must be finite");
+  require(rim_margin_mm >= 0 && rim_margin_mm < map_.pixel_mm, "drop-cutter rim_margin_mm", rim_margin_mm,
+          "must be in [0, pixel)");
+  reach2_ = (tool_.radius_mm() + margin_) * (tool_.radius_mm() + margin_);
   gx_.nu = map_.nx;
   gx_.nv = map_.ny;
   gx_.z = map_.z_mm;
@@ -48,7 +48,7 @@ double DropCutter::tip_at(double x_mm, double y_mm) const {
   auto sample = [&](int i, int j, double z) {
     const double dx = map_.x_mm(i) - x_mm, dy = map_.y_mm(j) - y_mm;
     const double r2 = dx * dx + dy * dy;
-    if (r2 <= reach2(R)) best = std::max(best, z - profile(std::sqrt(r2)));
+    if (r2 <= reach2_) best = std::max(best, z - profile(std::sqrt(r2)));
   };
   // Samples outside the map are the padding, flat at the floor level: of those, the one nearest the
   // axis gives the most (the profile grows with the distance). The nearest sample overall if it is
@@ -76,9 +76,10 @@ double DropCutter::tip_at(double x_mm, double y_mm) const {
       const double ex = std::max({map_.x_mm(u0) - x_mm, x_mm - map_.x_mm(u1), 0.0});
       const double ey = std::max({map_.y_mm(v0) - y_mm, y_mm - map_.y_mm(v1), 0.0});
       const double d2 = ex * ex + ey * ey;
-      if (d2 > reach2(R)) return;
+      if (d2 > reach2_) return;
       if (static_cast<double>(tile_max_[static_cast<std::size_t>(tj) * tiles_x_ + ti]) -
-              profile(std::sqrt(d2)) <= best)
+              profile(std::sqrt(d2)) <=
+          best)
         return;
       for (int j = v0; j <= v1; ++j)
         for (int i = u0; i <= u1; ++i) sample(i, j, static_cast<double>(map_.at(i, j)));
@@ -113,7 +114,7 @@ std::vector<double> DropCutter::line(const Grid& g, double origin_v, double v_mm
   bool any = false;
   for (int r = r_lo; r <= r_hi; ++r) {
     const double dv = (r - vc) * p;
-    if (dv * dv > reach2(R)) continue;
+    if (dv * dv > reach2_) continue;
     // Row buffer: buf[t] = z(r, i0 - K + t), the floor outside the map.
     const bool row_in = r >= 0 && r < g.nv;
     for (int t = 0; t < L + 2 * K; ++t) {
@@ -124,7 +125,7 @@ std::vector<double> DropCutter::line(const Grid& g, double origin_v, double v_mm
     for (int du = -K; du <= K; ++du) {
       const double du_mm = du * p - shift_mm;  // toolpoint at u(i) + shift, sample at u(i + du)
       const double d2 = dv * dv + du_mm * du_mm;
-      if (d2 > reach2(R)) continue;
+      if (d2 > reach2_) continue;
       any = true;
       const float k = static_cast<float>(tool_.profile_mm(std::sqrt(d2)));
       const float* src = buf.data() + K + du;

@@ -130,11 +130,21 @@ HeightMap rasterise_stl(const std::vector<Triangle>& tris, double pixel_mm) {
       y0 = std::min(y0, v[1]), y1 = std::max(y1, v[1]);
       z0 = std::min(z0, v[2]);
     }
-  const int nx = std::max(1, static_cast<int>(std::ceil((x1 - x0) / pixel_mm - 1e-9)));
-  const int ny = std::max(1, static_cast<int>(std::ceil((y1 - y0) / pixel_mm - 1e-9)));
+  // The grid covers the mesh's footprint and is centred on it: every sample centre lies inside the
+  // footprint (the outer ones at most half a pixel in from its edges, on both sides), so on a
+  // rectangular footprint every sample is the top surface. A grid starting at the footprint's corner
+  // instead puts its last column and row beyond the far edges when the extent is not a whole number
+  // of pixels (a lens's STL: 99.9375 mm at 0.05 mm, or 9.95 mm with float rounding), where no top
+  // triangle lies: those samples took the base, a wall of the mesh's bottom inside the design. The
+  // tolerance (a thousandth of a pixel) absorbs the STL's float32 coordinates (9.95 mm from 1.025 to
+  // 10.975 reads as 199.000008 pixels of 0.05 mm: 199).
+  const double wx = x1 - x0, wy = y1 - y0;
+  const int nx = std::max(1, static_cast<int>(std::ceil(wx / pixel_mm - 1e-3)));
+  const int ny = std::max(1, static_cast<int>(std::ceil(wy / pixel_mm - 1e-3)));
   require(static_cast<double>(nx) * ny <= 4e8, "STL raster samples", static_cast<double>(nx) * ny,
           "too many (use a coarser pixel)");
-  HeightMap m(nx, ny, pixel_mm, x0, y0, -std::numeric_limits<float>::infinity());
+  HeightMap m(nx, ny, pixel_mm, x0 + 0.5 * (wx - nx * pixel_mm), y0 + 0.5 * (wy - ny * pixel_mm),
+              -std::numeric_limits<float>::infinity());
   for (const auto& t : tris) {
     const auto &a = t.v[0], &b = t.v[1], &c = t.v[2];
     const double det = (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]);

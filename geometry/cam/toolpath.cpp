@@ -465,7 +465,8 @@ double cut_cusp_fills(CuspEstimate& cusps, const DropCutter& dc, const Snap& sna
       if (flip) std::reverse(pts.begin(), pts.end());
       ++sm.cusp_fill_segments;
       const bool link = have && best_d <= kLinkMm;
-      if (link) gouge = std::max(gouge, cut_link(dc, snap, b.last(), pts.front(), opt.chord_tol_mm, b, sm, guard));
+      if (link)
+        gouge = std::max(gouge, cut_link(dc, snap, b.last(), pts.front(), opt.chord_tol_mm, b, sm, guard));
       sm.points_before_simplify += static_cast<long>(pts.size());
       const auto kept = simplify(pts, opt.chord_tol_mm);
       gouge = std::max(gouge, chord_gouge(pts, kept));
@@ -475,6 +476,17 @@ double cut_cusp_fills(CuspEstimate& cusps, const DropCutter& dc, const Snap& sna
   b.retract();
   sm.cusp_excess_mm = cusps.max_excess_mm();
   return gouge;
+}
+
+// The longest move between neighbouring toolpoints before simplification: links and their refinement
+// at half a pixel plus the output grid's snapping (cut_link), raster lines at pixel / n_sub with a
+// point put back where snapping leaves a gap over 1.5 steps (raster_points). A sample at exactly R
+// from such a move lies within R + s^2 / (8 R) of its nearer end (the rim margin; 1 nm at least).
+double rim_margin_mm(double pixel_mm, double output_step_mm, double radius_mm) {
+  const double n_sub = std::max(1.0, std::ceil(pixel_mm / 0.01 - 1e-9));
+  const double s =
+      std::max(0.5 * pixel_mm + 2 * output_step_mm, 1.5 * std::max(output_step_mm, pixel_mm / n_sub));
+  return std::min(DropCutter::kDefaultRimMarginMm + s * s / (8 * radius_mm), 0.5 * pixel_mm);
 }
 
 std::string fmt(double v) {
@@ -588,8 +600,11 @@ Plan plan_toolpath(const HeightMap& design_in, const Machine& machine, const Pla
 
   const Snap snap{opt.output_step_mm, su.offset_x_mm, su.offset_y_mm};
 
-  // The finishing tool's reach: features it cannot get into (narrower than its tip).
-  const DropCutter finish_dc(design, tool, zmin);
+  // The finishing tool's reach: features it cannot get into (narrower than its tip). Its drop-cutter
+  // takes samples up to the sagitta of the longest move between neighbouring finishing toolpoints
+  // beyond its rim (dropcutter.h): a sample the rim grazes between two toolpoints holds the nearer
+  // one up, and the cliff steps then carry the move across at that height.
+  const DropCutter finish_dc(design, tool, zmin, rim_margin_mm(p, opt.output_step_mm, tool.radius_mm()));
   const ReachEnvelope reach_env = reach_envelope(finish_dc);
   const Residual reach = reach_residual(finish_dc, reach_env);
   if (reach.max_mm > opt.reach_tol_mm)
@@ -664,7 +679,8 @@ Plan plan_toolpath(const HeightMap& design_in, const Machine& machine, const Pla
       b.retract();
     }
     if (opt.cusp_fill)
-      gouge = std::max(gouge, cut_cusp_fills(cusps, finish_dc, snap, dirs.back(), reg, opt, b, plan.summary, guard));
+      gouge = std::max(gouge,
+                       cut_cusp_fills(cusps, finish_dc, snap, dirs.back(), reg, opt, b, plan.summary, guard));
     plan.summary.max_gouge_mm = gouge;
     plan.operations.push_back(std::move(op));
   }

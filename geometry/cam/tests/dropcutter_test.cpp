@@ -147,6 +147,35 @@ TEST(DropCutter, TileSkippingTipEqualsEveryTipBitForBit) {
       }
 }
 
+// The rim margin (dropcutter.h): a single tall sample a hair beyond the radius holds the tip up at
+// the rim's profile when it lies within the margin, in the point query and on raster lines alike,
+// and is ignored beyond it; the default margin is 1 nm. A margin of a pixel or more is refused.
+TEST(DropCutter, RimMarginTakesSamplesJustBeyondTheRadiusAtTheRimProfile) {
+  HeightMap m(41, 41, 0.05, 0, 0, 1.0f);
+  m.at(20, 20) = 5.0f;  // at (1.025, 1.025)
+  const double R = 0.5, margin = 6.26e-4;
+  for (const char* spec : {"ball:1.0", "vbit:30:0.1:1.0", "flat:1.0"}) {
+    const Tool t = parse_tool(spec);
+    const DropCutter tight(m, t, 1.0), wide(m, t, 1.0, margin);
+    EXPECT_EQ(tight.rim_margin_mm(), DropCutter::kDefaultRimMarginMm);
+    const double rim = 5.0 - t.profile_mm(R);
+    const double y = m.y_mm(20);
+    for (double beyond : {0.0, 0.5e-6, 1e-4, 6e-4}) {
+      const double x = m.x_mm(20) - R - beyond;
+      EXPECT_NEAR(wide.tip_at(x, y), rim, 1e-6) << spec << " " << beyond;
+      // Raster line: toolpoints at x(i) + shift, one of them at x.
+      const double shift = x - m.x_mm(10);
+      EXPECT_NEAR(wide.line_x(y, 10, 10, shift)[0], rim, 1e-5) << spec << " " << beyond;
+      if (beyond > 1e-6) {
+        EXPECT_NEAR(tight.tip_at(x, y), 1.0, 1e-6) << spec << " " << beyond;
+      }
+    }
+    EXPECT_NEAR(wide.tip_at(m.x_mm(20) - R - 7e-4, y), 1.0, 1e-6) << spec;
+  }
+  EXPECT_THROW(DropCutter(m, parse_tool("ball:1.0"), 1.0, 0.05), Error);
+  EXPECT_THROW(DropCutter(m, parse_tool("ball:1.0"), 1.0, -1e-3), Error);
+}
+
 TEST(DropCutter, RejectsAnInvalidMap) {
   HeightMap m(4, 4, 0.1);
   m.z_mm[3] = std::nanf("");

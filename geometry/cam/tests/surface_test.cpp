@@ -52,6 +52,47 @@ std::string binary_stl(const std::vector<Triangle>& tris) {
   return s;
 }
 
+// A box [x0, x0 + a] x [y0, y0 + b] x [z0, z0 + h].
+std::vector<Triangle> box_at(double x0, double y0, double z0, double a, double b, double h) {
+  std::vector<Triangle> t = box(a, b, h);
+  for (auto& tri : t)
+    for (auto& v : tri.v) v[0] += x0, v[1] += y0, v[2] += z0;
+  return t;
+}
+
+// The raster of an STL whose extent is not a whole number of pixels (a lens's STL: its samples,
+// moved by the writer's 1 mm margin, span 9.95 mm at 0.05 mm, or 99.9375 mm) is all top surface:
+// no sample beyond the mesh's far edges, where no top triangle lies, takes the mesh's base (which
+// put a 3 mm wall down to the base inside the design and made the base the design's floor). The
+// grid is centred on the extent, which it covers.
+TEST(Stl, RasterOfAnExtentNotAWholeNumberOfPixelsHoldsOnlyTheTop) {
+  const std::string dir = temp_dir("stlgrid");
+  struct Case {
+    double x0, a, b, pixel;
+  };
+  for (const Case& c :
+       {Case{1.025, 9.95, 9.95, 0.05}, Case{1.03125, 99.9375, 3.3, 0.05}, Case{0, 4.03, 3.01, 0.1}}) {
+    const std::string path = dir + "/box.stl";
+    write_file_atomic(path, binary_stl(box_at(c.x0, c.x0, 1.0, c.a, c.b, 3.0)));  // float32, as written
+    const Surface s = load_surface(path, c.pixel);
+    const HeightMap& m = s.map;
+    SCOPED_TRACE(std::to_string(c.a) + " x " + std::to_string(c.b) + " mm at " + std::to_string(c.pixel));
+    EXPECT_EQ(m.nx, static_cast<int>(std::ceil(c.a / c.pixel - 1e-3)));
+    EXPECT_EQ(m.ny, static_cast<int>(std::ceil(c.b / c.pixel - 1e-3)));
+    const auto [lo, hi] = m.z_range();
+    EXPECT_NEAR(lo, 4.0, 1e-6);
+    EXPECT_NEAR(hi, 4.0, 1e-6);
+    // Centred: the map overhangs the extent by the same amount on both sides, under half a pixel.
+    const double over_lo = c.x0 - m.origin_x_mm, over_hi = m.origin_x_mm + m.width_mm() - (c.x0 + c.a);
+    EXPECT_NEAR(over_lo, over_hi, 1e-5);
+    EXPECT_GE(over_lo, -1e-5);
+    EXPECT_LT(over_lo, 0.5 * c.pixel);
+    EXPECT_GT(m.x_mm(0), c.x0 - 1e-6);
+    EXPECT_LT(m.x_mm(m.nx - 1), c.x0 + c.a + 1e-6);
+    EXPECT_LT(m.y_mm(m.ny - 1), c.x0 + c.b + 1e-6);
+  }
+}
+
 TEST(Stl, RasterisesTheTopOfAClosedBox) {
   const std::string dir = temp_dir("stl");
   for (bool binary : {false, true}) {

@@ -5,9 +5,12 @@
 //     - a lens directory's lens.json ("heightmap": path relative to the JSON, an EXR height map),
 //     - an EXR height map (appfab/io/heightmap.h),
 //     - an STL file (binary or ASCII), which must be a closed, edge-manifold triangle mesh; it is
-//       rasterised to a height map of pixel stl_pixel_mm: the top surface z(x, y) is the highest
-//       triangle over each sample centre (samples not covered by any triangle take the mesh's
-//       lowest z, the base).
+//       rasterised to a height map of pixel stl_pixel_mm on a grid centred on the mesh's x-y
+//       extent, ceil(extent / pixel - 0.001) samples a side (the map covers the extent; every
+//       sample centre lies inside it, the outer ones at most half a pixel in from its edges): the
+//       top surface z(x, y) is the highest triangle over each sample centre (samples not covered by
+//       any triangle, only where the footprint is not a rectangle, take the mesh's lowest z, the
+//       base).
 //   The kind is chosen by the file name (".json", ".exr", ".stl", case-insensitive).
 //   rasterise_stl exposes the STL path for tests.
 //   Errors: Error(kIo) unreadable file; Error(kFormat) for an empty STL, a truncated one, an open
