@@ -37,3 +37,9 @@ appfab_add_test(bad_input_tests SOURCES bad_inputs/json_readers_test.cpp
 appfab_add_test(bad_input_cli_tests SOURCES bad_inputs/cli_inputs_test.cpp
   LIBS appfab::fit appfab::recipe appfab_test_support)
 add_dependencies(bad_input_cli_tests appfab)
+
+# One lens through the CAM's three inputs (lens.json, EXR height map, STL): plan and verify each.
+appfab_add_test(cam_routes_cli_tests SOURCES cam/cam_routes_cli_test.cpp
+  LIBS appfab_test_support nlohmann_json::nlohmann_json LABELS cam)
+add_dependencies(cam_routes_cli_tests appfab)
+target_compile_definitions(cam_routes_cli_tests PRIVATE APPFAB_TEST_DATA_DIR="${APPFAB_DATA_DIR}")
