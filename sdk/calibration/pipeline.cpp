@@ -156,6 +156,7 @@ MeasureResult measure_session(const capture::Session& session, const Calibration
   m.sample = o.sample;
   m.thickness_mm = o.thickness_mm;
   m.eta = o.eta;
+  m.fibre_diameter_mm = g.fibre_diameter_mm;  // the profile fibre: the fitter models its disk (fit/forward.h)
   nlohmann::json bands_prov = nlohmann::json::array();
   for (int b = 0; b < g.band_count(); ++b) {
     const std::string band =

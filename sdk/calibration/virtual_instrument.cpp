@@ -168,10 +168,18 @@ camera::VirtualScene make_virtual_scene(const VirtualSample& sample, const camer
     const auto& vb = sample.bands[b];
     double rho = vb.rho;
     if (sample.model == "qd") {
-      auto gauss = optics::qd_gaussians(vb.albedo, vb.sigma_t_per_mm, sample.eta, thickness_mm);
       // ρ from the optics ρ table (eq. 3.2, the convention the fitter uses), at σ_t·d.
       if (rho < 0) rho = optics::RhoTable::builtin().rho(vb.albedo, vb.sigma_t_per_mm * thickness_mm);
-      scene.profile.push_back([gauss](double r) { return std::max(0.0, gauss(r)); });
+      // The profile under the fibre's uniformly lit disk (as "mc" and the instrument), tabulated every
+      // 0.01 mm over the image (log-linear in between: < 1e-5 relative beyond 0.9 mm).
+      const double r_max =
+          std::hypot(g.width_px, g.height_px) * g.pixel_pitch_mm + g.first_visible_offset_mm + 2;
+      std::vector<double> r;
+      for (double x = 0; x <= r_max; x += 0.01) r.push_back(x);
+      std::vector<double> v = optics::qd_disk_profile(vb.albedo, vb.sigma_t_per_mm, sample.eta, thickness_mm,
+                                                      g.fibre_diameter_mm / 2, r);
+      for (double& x : v) x = std::max(0.0, x);
+      scene.profile.push_back(BinnedProfile{std::move(r), std::move(v)});
     } else {
       optics::McSlab slab;
       slab.layers.push_back({vb.albedo, vb.sigma_t_per_mm, 0.0, sample.eta, thickness_mm});

@@ -12,6 +12,7 @@ BandTarget make_band_target(const Measurement& m, std::size_t band, std::array<d
   const BandMeasurement& b = m.bands[band];
   BandTarget t;
   t.thickness_mm = m.thickness_mm;
+  t.source_radius_mm = 0.5 * m.fibre_diameter_mm;
   t.rho = b.rho;
   t.range_mm = range_mm;
   if (b.r_mm.empty()) return t;
@@ -51,6 +52,8 @@ BandTarget make_band_target(const Measurement& m, std::size_t band, std::array<d
   double mu = 0.0;
   for (std::size_t i = 0; i < n; ++i) mu += t.weight[i] * y[i];
   t.r_mm = r;
+  t.source_radius_mm = 0.5 * m.fibre_diameter_mm;
+  if (t.source_radius_mm > 0) t.disk = optics::detail::disk_quadrature(t.r_mm, t.source_radius_mm);
   t.target_cbrt.resize(n);
   for (std::size_t i = 0; i < n; ++i) t.target_cbrt[i] = std::cbrt(y[i] / mu);
   return t;

@@ -80,20 +80,46 @@ std::array<double, 2> find_fit_range(const BandMeasurement& band, const FitRange
         << o.min_samples << ")";
     throw Error(ErrorCode::kInvalidArgument, why.str());
   }
+  // Shrink [lo, hi) one end sample at a time. Each step needs the least-squares line of the window
+  // and its RMS: running sums of the window, shifted by a reference sample (x0, y0) so they stay
+  // well conditioned, updated in O(1) per dropped sample and recomputed from scratch whenever the
+  // window has halved since the last recomputation (O(n) in all; the same line as fit_line to
+  // rounding, ~1e-12 relative).
   std::size_t lo = 0, hi = x.size();  // [lo, hi)
+  double x0 = 0, y0 = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
+  std::size_t recomputed_width = 0;
+  auto accumulate = [&](std::size_t i, double sign) {
+    const double u = x[i] - x0, v = y[i] - y0;
+    sx += sign * u, sy += sign * v, sxx += sign * u * u, sxy += sign * u * v, syy += sign * v * v;
+  };
+  auto recompute = [&] {
+    const std::size_t mid = lo + (hi - lo) / 2;
+    x0 = x[mid], y0 = y[mid];
+    sx = sy = sxx = sxy = syy = 0;
+    for (std::size_t i = lo; i < hi; ++i) accumulate(i, 1.0);
+    recomputed_width = hi - lo;
+  };
+  recompute();
   while (true) {
-    const std::vector<double> xs(x.begin() + lo, x.begin() + hi), ys(y.begin() + lo, y.begin() + hi);
-    const LineFit f = fit_line(xs, ys);
-    if (f.rms <= o.line_tolerance) break;
+    if (2 * (hi - lo) <= recomputed_width) recompute();
+    const double n = static_cast<double>(hi - lo);
+    const double mx = sx / n, my = sy / n;
+    const double cxx = sxx - n * mx * mx, cxy = sxy - n * mx * my, cyy = syy - n * my * my;
+    require(cxx > 0, "fit_line: all x are equal");
+    const double slope = cxy / cxx, intercept = my - slope * mx;  // in the shifted coordinates
+    const double rms = std::sqrt(std::max(0.0, cyy - slope * cxy) / n);
+    if (rms <= o.line_tolerance) break;
     const bool can_shrink = static_cast<int>(hi - lo) > o.min_samples &&
                             std::min(x[hi - 1] - x[lo + 1], x[hi - 2] - x[lo]) >= o.min_length_mm;
     if (!can_shrink) break;
-    const double e_lo = std::abs(ys.front() - (f.intercept + f.slope * xs.front()));
-    const double e_hi = std::abs(ys.back() - (f.intercept + f.slope * xs.back()));
-    if (e_lo >= e_hi)
+    auto deviation = [&](std::size_t i) { return std::abs((y[i] - y0) - (intercept + slope * (x[i] - x0))); };
+    if (deviation(lo) >= deviation(hi - 1)) {
+      accumulate(lo, -1.0);
       ++lo;
-    else
+    } else {
       --hi;
+      accumulate(hi, -1.0);
+    }
   }
   return {x[lo], x[hi - 1]};
 }

@@ -36,6 +36,7 @@ Measurement synthesize(const PigmentSet& pigments, const std::vector<double>& c,
   m.sample = sample;
   m.thickness_mm = thickness_mm;
   m.eta = o.eta;
+  m.fibre_diameter_mm = 2 * o.source_radius_mm;  // the disk the MC lights (fit/forward.h models it)
   std::mt19937_64 noise_rng(o.seed ^ 0x9e3779b97f4a7c15ULL);
   std::normal_distribution<double> normal(0.0, 1.0);
   const int bins = static_cast<int>(std::ceil(o.r_max_mm / o.bin_mm));

@@ -110,6 +110,8 @@ Measurement parse_measurement(const json& j) {
   const json& d = member(j, "", "thickness_mm");
   m.thickness_mm = d.is_null() ? std::numeric_limits<double>::infinity() : number(d, "thickness_mm");
   if (j.contains("eta")) m.eta = number(j["eta"], "eta");
+  if (j.contains("fibre_diameter_mm"))
+    m.fibre_diameter_mm = number(j["fibre_diameter_mm"], "fibre_diameter_mm");
   const json& bands = member(j, "", "bands");
   if (!bands.is_array()) fail("bands", "must be an array");
   for (std::size_t i = 0; i < bands.size(); ++i) {
@@ -168,6 +170,8 @@ void Measurement::validate() const {
   if (!(thickness_mm > 0) || std::isnan(thickness_mm))
     fail("thickness_mm", num(thickness_mm) + ": must be > 0 (or null for semi-infinite)");
   if (!std::isfinite(eta) || eta <= 1.0 || eta > 3.0) fail("eta", num(eta) + ": must be in (1, 3]");
+  if (!std::isfinite(fibre_diameter_mm) || fibre_diameter_mm < 0 || fibre_diameter_mm > 100)
+    fail("fibre_diameter_mm", num(fibre_diameter_mm) + ": must be in [0, 100] (0: a pencil beam)");
   if (bands.empty()) fail("bands", "must hold at least one band");
   for (std::size_t i = 0; i < bands.size(); ++i) validate_band(bands[i], "bands[" + std::to_string(i) + "]");
   if (!provenance.is_object()) fail("provenance", "must be an object");
@@ -181,6 +185,7 @@ void to_json(nlohmann::json& j, const Measurement& m) {
   j["sample"] = m.sample;
   j["thickness_mm"] = std::isinf(m.thickness_mm) ? json(nullptr) : json(m.thickness_mm);
   j["eta"] = m.eta;
+  if (m.fibre_diameter_mm > 0) j["fibre_diameter_mm"] = m.fibre_diameter_mm;
   j["bands"] = json::array();
   for (const auto& b : m.bands) {
     json jb = {{"centre_nm", b.centre_nm},

@@ -1,8 +1,12 @@
 #include "appfab/optics/qd.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <numbers>
 #include <vector>
+
+#include "gauss_legendre.h"
 
 namespace appfab::optics {
 namespace detail {
@@ -153,6 +157,55 @@ void sum_gaussians(std::span<const double> amp, std::span<const double> b, int n
   }
 }
 
+DiskQuadrature disk_quadrature(std::span<const double> r_mm, double radius_mm) {
+  require(std::isfinite(radius_mm) && radius_mm > 0, "source_radius_mm", radius_mm, "must be finite and > 0");
+  for (double r : r_mm) require(std::isfinite(r) && r >= 0, "r_mm", r, "must be finite and >= 0");
+  static const GaussLegendre gl = gauss_legendre(kQdDiskNodes);
+  const double a = radius_mm, pi = std::numbers::pi;
+  DiskQuadrature q;
+  const std::size_t reserve = r_mm.size() * 2 * std::size_t(kQdDiskNodes);
+  q.t.reserve(reserve);
+  q.weight.reserve(reserve);
+  q.owner.reserve(reserve);
+  // Half angle of the arc of radius t about p (|p| = r) that lies inside the disk.
+  auto theta = [a](double r, double t) {
+    return std::acos(std::clamp((r * r + t * t - a * a) / (2 * r * t), -1.0, 1.0));
+  };
+  // Outside the disk (r > a): t = r + a cos(phi), node-major so equally spaced r give runs.
+  for (int n = 0; n < kQdDiskNodes; ++n) {
+    const double phi = pi * gl.x[n], dphi = pi * gl.w[n];
+    for (std::size_t j = 0; j < r_mm.size(); ++j) {
+      const double r = r_mm[j];
+      if (r <= a) continue;
+      const double t = r + a * std::cos(phi);
+      q.t.push_back(t);
+      q.weight.push_back(2 * t * theta(r, t) * a * std::sin(phi) / (pi * a * a) * dphi);
+      q.owner.push_back(j);
+    }
+  }
+  // On the disk (r <= a): the full circles t < a - r, then the arcs t = a + r cos(phi).
+  for (std::size_t j = 0; j < r_mm.size(); ++j) {
+    const double r = r_mm[j];
+    if (r > a) continue;
+    const double inner = a - r;
+    for (int n = 0; n < kQdDiskNodes; ++n) {
+      if (inner > 0) {
+        const double t = inner * gl.x[n];
+        q.t.push_back(t);
+        q.weight.push_back(2 * t / (a * a) * inner * gl.w[n]);
+        q.owner.push_back(j);
+      }
+      if (r > 0) {
+        const double phi = pi * gl.x[n], t = a + r * std::cos(phi);
+        q.t.push_back(t);
+        q.weight.push_back(2 * t * theta(r, t) * r * std::sin(phi) / (pi * a * a) * pi * gl.w[n]);
+        q.owner.push_back(j);
+      }
+    }
+  }
+  return q;
+}
+
 }  // namespace detail
 
 std::vector<double> qd_profile(double albedo, double sigma_t_per_mm, double eta, double thickness_mm,
@@ -160,6 +213,17 @@ std::vector<double> qd_profile(double albedo, double sigma_t_per_mm, double eta,
   const QdGaussians<double> g = qd_gaussians(albedo, sigma_t_per_mm, eta, thickness_mm);
   std::vector<double> out(r_mm.size());
   g.profile(r_mm, out.data());
+  return out;
+}
+
+std::vector<double> qd_disk_profile(double albedo, double sigma_t_per_mm, double eta, double thickness_mm,
+                                    double source_radius_mm, std::span<const double> r_mm) {
+  require(std::isfinite(source_radius_mm) && source_radius_mm >= 0, "source_radius_mm", source_radius_mm,
+          "must be finite and >= 0");
+  if (source_radius_mm == 0) return qd_profile(albedo, sigma_t_per_mm, eta, thickness_mm, r_mm);
+  const QdGaussians<double> g = qd_gaussians(albedo, sigma_t_per_mm, eta, thickness_mm);
+  std::vector<double> out(r_mm.size());
+  g.disk_profile(r_mm, source_radius_mm, out.data());
   return out;
 }
 

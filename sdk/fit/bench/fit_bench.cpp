@@ -3,9 +3,13 @@
 //   BM_PigmentEstimation  single fits of every sample + staged global fit (§3.5.2, §3.5.3)
 //   BM_GlobalRecipe       target single fit + linear guess + mixture optimisation (§3.5.4)
 //   BM_LocalRecipe        the same followed by the local method (§3.6, up to 5 rounds)
+//   BM_FindFitRange/n     the §3.5.2 fit range of an n-sample profile (e^{-r/2}/r, a curved first 10 %),
+//                         no set-up; O(n) (it was O(n^2): 10^6 samples never finished)
 // Targets from the issue: pigments < 5 s, global recipe < 1 s, local recipe < 10 s on 2 cores.
 // CPU time is the whole process (the band fits run on worker threads); real time is wall clock.
 #include <benchmark/benchmark.h>
+
+#include <cmath>
 
 #include "appfab/core/progress.h"
 #include "appfab/fit/mixture.h"
@@ -77,5 +81,24 @@ void BM_LocalRecipe(benchmark::State& state) {
 BENCHMARK(BM_LocalRecipe)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 }  // namespace
+
+void BM_FindFitRange(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  BandMeasurement b;
+  b.centre_nm = 530;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double r = 0.9 + 20.0 * static_cast<double>(i) / static_cast<double>(n);
+    b.r_mm.push_back(r);
+    b.profile.push_back(std::exp(-0.5 * r) / r * (r < 2.9 ? 1.0 + (2.9 - r) : 1.0));
+    b.profile_sigma.push_back(0.0);
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(find_fit_range(b, FitRangeOptions{}));
+  state.SetComplexityN(state.range(0));
+}
+BENCHMARK(BM_FindFitRange)
+    ->RangeMultiplier(10)
+    ->Range(1000, 1000000)
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity();
 
 BENCHMARK_MAIN();

@@ -5,9 +5,9 @@
 #include <cmath>
 
 #include "appfab/core/error.h"
+#include "appfab/core/parallel.h"
 #include "appfab/fit/pigments.h"
 #include "appfab/fit/synthetic.h"
-#include "appfab/core/parallel.h"
 
 namespace appfab::fit {
 namespace {
@@ -64,6 +64,82 @@ TEST(Single, FitRangeShrinksAwayFromAGlitch) {
   EXPECT_EQ(find_fit_range(b, FitRangeOptions{})[0], 3.0);
 }
 
+// The fit-range rule as it was first written (one fit_line per shrinking step, O(n^2)): the O(n)
+// find_fit_range must choose the same interval.
+std::array<double, 2> quadratic_fit_range(const BandMeasurement& band, const FitRangeOptions& o) {
+  std::vector<double> x, y;
+  for (std::size_t i = 0; i < band.r_mm.size(); ++i) {
+    if (!(band.profile[i] > 0) || band.r_mm[i] <= 0) continue;
+    if (band.profile[i] < o.snr_min * band.profile_sigma[i]) continue;
+    x.push_back(band.r_mm[i]);
+    y.push_back(std::log(band.r_mm[i] * band.profile[i]));
+  }
+  std::size_t lo = 0, hi = x.size();
+  while (true) {
+    const std::vector<double> xs(x.begin() + lo, x.begin() + hi), ys(y.begin() + lo, y.begin() + hi);
+    const LineFit f = fit_line(xs, ys);
+    if (f.rms <= o.line_tolerance) break;
+    const bool can_shrink = static_cast<int>(hi - lo) > o.min_samples &&
+                            std::min(x[hi - 1] - x[lo + 1], x[hi - 2] - x[lo]) >= o.min_length_mm;
+    if (!can_shrink) break;
+    const double e_lo = std::abs(ys.front() - (f.intercept + f.slope * xs.front()));
+    const double e_hi = std::abs(ys.back() - (f.intercept + f.slope * xs.back()));
+    if (e_lo >= e_hi)
+      ++lo;
+    else
+      --hi;
+  }
+  return {x[lo], x[hi - 1]};
+}
+
+TEST(Single, FitRangeIsTheSameAsTheQuadraticRule) {
+  PigmentSet s;
+  s.components = {"white", "base"};
+  s.band_centres_nm = {450, 530, 630};
+  s.sigma_s_per_mm = {{1100, 900, 800}, {0, 0, 0}};
+  s.sigma_a_per_mm = {{0.01, 0.002, 0.02}, {0.02, 0.01, 0.04}};
+  SynthOptions so;
+  so.photons = 20000;
+  so.seed = 11;
+  std::vector<Measurement> ms;
+  for (double c : {0.0005, 0.004}) ms.push_back(synthesize(s, {c, 1 - c}, 20.0, "mc", so));  // MC noise
+  const ForwardModel model;
+  ms.push_back(qd_measurement(model, 0.995, 10.0, 20.0));
+  ms.push_back(qd_measurement(model, 0.9, 2.0, 5.0));
+  int compared = 0;
+  for (const Measurement& m : ms) {
+    for (BandMeasurement b : m.bands) {
+      for (double tol : {0.01, 0.05, 0.2}) {
+        FitRangeOptions o;
+        o.line_tolerance = tol;
+        EXPECT_EQ(find_fit_range(b, o), quadratic_fit_range(b, o))
+            << m.sample << " " << b.centre_nm << " " << tol;
+        ++compared;
+      }
+      for (std::size_t i = 0; i < b.profile.size(); i += 7) b.profile[i] *= 1.5;  // glitches
+      EXPECT_EQ(find_fit_range(b, FitRangeOptions{}), quadratic_fit_range(b, FitRangeOptions{}));
+    }
+  }
+  EXPECT_EQ(compared, 3 * (3 + 3 + 1 + 1));
+}
+
+TEST(Single, FitRangeOfAMillionSamplesIsLinearTime) {
+  // 10^6 samples: the quadratic rule needed ~10^12 operations (it never finished); the rule is O(n).
+  BandMeasurement b;
+  b.centre_nm = 530;
+  const std::size_t n = 1000000;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double r = 0.9 + 20.0 * static_cast<double>(i) / static_cast<double>(n);
+    b.r_mm.push_back(r);
+    b.profile.push_back(std::exp(-0.5 * r) / r * (r < 2.9 ? 1.0 + (2.9 - r) : 1.0));  // curved start
+    b.profile_sigma.push_back(0.0);
+  }
+  const auto range = find_fit_range(b, FitRangeOptions{});
+  EXPECT_GT(range[0], 1.5);  // the curved start is dropped
+  EXPECT_LT(range[0], 2.9);
+  EXPECT_NEAR(range[1], b.r_mm.back(), 1e-12);
+}
+
 TEST(Single, BandTargetNormalisesTheProfile) {
   const ForwardModel model;
   const Measurement m = qd_measurement(model, 0.99, 1.5, 30.0);
@@ -98,7 +174,6 @@ TEST(Single, RecoversTheParametersOfAForwardModelMeasurement) {
   }
 }
 
-
 TEST(Single, RhoWeightScalesOnlyTheReflectanceResidual) {
   ForwardModel w1;
   w1.rho_weight = 1.0;
@@ -110,7 +185,7 @@ TEST(Single, RhoWeightScalesOnlyTheReflectanceResidual) {
   appearance_residuals(w1, t, 0.985, 2.2, r1.data());
   appearance_residuals(w100, t, 0.985, 2.2, r100.data());
   for (int i = 0; i + 1 < t.num_residuals(); ++i) EXPECT_DOUBLE_EQ(r1[i], r100[i]);  // shape part: E
-  EXPECT_NEAR(r100.back(), 10.0 * r1.back(), 1e-12 * std::abs(r1.back()));         // √w (ρ − ρ̄)
+  EXPECT_NEAR(r100.back(), 10.0 * r1.back(), 1e-12 * std::abs(r1.back()));           // √w (ρ − ρ̄)
   // The reported distance is eq. 3.7's unweighted F whatever the weight.
   const Distance d1 = appearance_distance(w1, t, 0.985, 2.2), d100 = appearance_distance(w100, t, 0.985, 2.2);
   EXPECT_NEAR(d100.rho, d1.rho, 1e-12 * d1.rho);
@@ -143,15 +218,49 @@ TEST(Single, WeightingRhoFitsTheMonteCarloReflectanceCloser) {
   EXPECT_LT(e100, 2e-3);
 }
 
+// A dense white sample (σt 8–12 /mm, 20 mm) lit through the 1 mm fibre, measured by Monte Carlo: the
+// pencil-beam model read the fibre's disk in the profile's first millimetres as a steeper decay and
+// fitted the reduced mean free path 4–9 % short; with the disk modelled it is within 3 %.
+TEST(Single, DenseSampleUnderTheFibreFitsItsMeanFreePathWithin3Percent) {
+  PigmentSet s;
+  s.components = {"white", "base"};
+  s.band_centres_nm = {450, 550, 650};
+  s.sigma_s_per_mm = {{11940, 9950, 7960}, {0, 0, 0}};  // at c = 0.001: σt 12, 10, 8 /mm, α = 0.995
+  s.sigma_a_per_mm = {{60, 50, 40}, {0, 0, 0}};
+  SynthOptions so;
+  so.photons = 100000;
+  so.seed = 7;
+  so.bin_mm = 0.2;
+  so.r_max_mm = 8.0;
+  Measurement m = synthesize(s, {0.001, 0.999}, 20.0, "dense", so);
+  EXPECT_DOUBLE_EQ(m.fibre_diameter_mm, 1.0);
+  // The interval the instrument's rule picks for such samples (calibration::find_fit_range on the
+  // virtual bench: 1.5–2 mm to 3.5–4.5 mm), where the profile stands well above the MC noise.
+  for (auto& b : m.bands) b.fit_range_mm = std::array<double, 2>{1.3, 3.7};
+  const ForwardModel model;
+  const MaterialFit f = fit_material(model, m, SingleFitOptions{});
+  for (std::size_t b = 0; b < 3; ++b) {
+    const double sigma_t = s.mix({0.001, 0.999}, b).sigma_t_per_mm();
+    const double mfp_error = sigma_t / f.bands[b].sigma_t_per_mm - 1;
+    EXPECT_LT(std::abs(mfp_error), 0.03)
+        << s.band_centres_nm[b] << " nm: σt " << f.bands[b].sigma_t_per_mm << " (true " << sigma_t << ")";
+  }
+  // The same data read as a pencil beam (what the fitter did before it modelled the fibre).
+  m.fibre_diameter_mm = 0;
+  const MaterialFit pencil = fit_material(model, m, SingleFitOptions{});
+  for (std::size_t b = 0; b < 3; ++b)
+    EXPECT_GT(pencil.bands[b].sigma_t_per_mm, f.bands[b].sigma_t_per_mm * 1.02) << s.band_centres_nm[b];
+}
+
 TEST(Single, ParallelForRunsEveryIndexOnceAndRethrows) {
   for (int threads : {1, 2, 5}) {
     std::vector<int> hits(37, 0);
     parallel_for(hits.size(), threads, [&](std::size_t i) { hits[i] += 1; });
     for (int h : hits) EXPECT_EQ(h, 1);
     EXPECT_THROW(parallel_for(10, threads,
-                                      [](std::size_t i) {
-                                        if (i == 7) throw Error(ErrorCode::kNumerical, "seven");
-                                      }),
+                              [](std::size_t i) {
+                                if (i == 7) throw Error(ErrorCode::kNumerical, "seven");
+                              }),
                  Error);
   }
   parallel_for(0, 2, [](std::size_t) { FAIL(); });

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <vector>
 
 #include "../gauss_legendre.h"
@@ -214,6 +215,67 @@ TEST(QuantizedDiffusion, CodyErfcxMatchesTheContinuedFraction) {
     EXPECT_NEAR(detail::erfcx(x), reference::erfcx_cf(x), 2e-15 * reference::erfcx_cf(x)) << "x = " << x;
     EXPECT_NEAR(detail::erfcx(std::nextafter(x, 0.0)), detail::erfcx(x), 2e-15 * detail::erfcx(x));
   }
+}
+
+// The disk source against an independent 2-D midpoint quadrature over the disk (polar cells of equal
+// area, 300 × 300) of the pencil-beam profile; derivatives against central differences.
+TEST(QuantizedDiffusion, DiskSourceMatchesBruteForceAverageOverTheDisk) {
+  struct Case {
+    double albedo, sigma_t, d;
+  };
+  const double a = 0.5;
+  for (const Case c : {Case{0.995, 10, 20}, Case{0.99, 1, 5}, Case{0.9, 12, 20}, Case{0.999, 2.2, 5}}) {
+    const QdGaussians<double> g = qd_gaussians(c.albedo, c.sigma_t, 1.41, c.d);
+    std::vector<double> r;
+    for (int i = 0; i < 40; ++i) r.push_back(0.9 + 0.2 * i);  // the §3.4 radii, from 0.9 mm
+    std::vector<double> disk(r.size());
+    g.disk_profile(r, a, disk.data());
+    for (std::size_t j = 0; j < r.size(); j += 8) {
+      const int n = 300;
+      double sum = 0;
+      for (int i = 0; i < n; ++i) {
+        const double rho = a * std::sqrt((i + 0.5) / n);
+        for (int k = 0; k < n; ++k) {
+          const double phi = std::numbers::pi * (k + 0.5) / n;
+          sum += g(std::hypot(r[j] - rho * std::cos(phi), rho * std::sin(phi)));
+        }
+      }
+      const double brute = sum / (double(n) * n);
+      EXPECT_NEAR(disk[j] / brute, 1.0, 2e-6) << c.albedo << " " << c.sigma_t << " r " << r[j];
+    }
+    // Part of the disk is nearer than r: at 0.9 mm more light than the pencil beam's (a convex
+    // profile); the pencil beam as the radius -> 0.
+    std::vector<double> pencil(r.size()), tiny(r.size());
+    g.profile(r, pencil.data());
+    g.disk_profile(r, 1e-3, tiny.data());
+    EXPECT_GT(disk[0], pencil[0]);
+    for (std::size_t j = 0; j < r.size(); ++j) EXPECT_NEAR(tiny[j] / pencil[j], 1.0, 1e-5) << r[j];
+    // Jets through the quadrature.
+    using J = ceres::Jet<double, 2>;
+    const QdGaussians<J> gj = qd_gaussians(J(c.albedo, 0), J(c.sigma_t, 1), 1.41, c.d);
+    std::vector<J> dj(r.size());
+    gj.disk_profile(r, a, dj.data());
+    const double h = 1e-6 * c.sigma_t;
+    const auto plus = qd_disk_profile(c.albedo, c.sigma_t + h, 1.41, c.d, a, r);
+    const auto minus = qd_disk_profile(c.albedo, c.sigma_t - h, 1.41, c.d, a, r);
+    for (std::size_t j = 0; j < r.size(); j += 13) {
+      EXPECT_NEAR(dj[j].a, disk[j], 1e-14 * disk[j]);
+      EXPECT_NEAR(dj[j].v[1], (plus[j] - minus[j]) / (2 * h), 1e-5 * std::abs(dj[j].v[1]) + 1e-300);
+    }
+  }
+  // On the disk (r <= a; not a measured radius) the quadrature is coarser: at r = 0 the average is
+  // 2/a^2 ∫_0^a R(t) t dt (a fine midpoint rule in t), to 1e-3.
+  const QdGaussians<double> g = qd_gaussians(0.99, 1.0, 1.41, 10.0);
+  std::vector<double> zero = {0.0}, at(1);
+  g.disk_profile(zero, a, at.data());
+  double ref = 0;
+  const int n = 20000;
+  for (int i = 0; i < n; ++i) {
+    const double t = a * (i + 0.5) / n;
+    ref += 2 / (a * a) * g(t) * t * a / n;
+  }
+  EXPECT_NEAR(at[0] / ref, 1.0, 1e-3);
+  EXPECT_THROW(g.disk_profile(zero, -1.0, at.data()), Error);
 }
 
 TEST(QuantizedDiffusion, RejectsBadParameters) {

@@ -5,8 +5,9 @@
 //   A VirtualSample ("format": "appfab.virtual_sample", docs/formats.md) gives, per band, the
 //   reduced albedo in (0, 1) and reduced extinction sigma_t_per_mm > 0 of a homogeneous sample of
 //   index eta, and the model that renders it:
-//     "qd": profile R(r) = optics::qd_profile (eq. 3.1), ρ from optics::RhoTable::builtin() (eq. 3.2)
-//           at optical thickness σ_t·d unless "rho" is given;
+//     "qd": profile R(r) = optics::qd_disk_profile (eq. 3.1 under the 1 mm fibre as a uniformly lit
+//           disk of radius geometry.fibre_diameter_mm / 2, as "mc"; tabulated every 0.01 mm),
+//           ρ from optics::RhoTable::builtin() (eq. 3.2) at optical thickness σ_t·d unless "rho" is given;
 //     "mc": profile from optics::run_mc with the 1 mm fibre as a disk source (radius 0.5 mm; 0.2 mm
 //           annuli, log-linear interpolation), ρ from
 //           a kInside run normalised as the ρ table is (R_esc / (1 − 2C1(1/η)), optics/rho_table.h)

@@ -6,8 +6,15 @@
 //   thickness d (mm, > 0 or +inf): the diffuse reflectance ρ(α, σt d) from the Monte Carlo ρ table
 //   (eq. 3.2, optics::RhoTable, inside-to-inside) and the bulk profile R_d^QD(α, σt, d; r) (eq. 3.1,
 //   optics::qd_gaussians, 1/mm²). Both are templated so ceres::Jet differentiates through them.
+//   The profile is that of the light source the measurement used: a pencil beam, or (source_radius_mm
+//   > 0, from Measurement::fibre_diameter_mm) the §3.4 fibre as a uniformly lit disk
+//   (QdGaussians::disk_profile). On dense samples the 1 mm fibre is not small against the diffusion
+//   length 1/σ_tr: fitting a pencil-beam model to a fibre-lit profile steepens its first millimetres
+//   and biases σt (−4 … −16 % in the reduced mean free path for σt = 10 /mm, α = 0.99–0.999, fit
+//   ranges from 1.5 mm; docs/fit.md).
 //
-//   BandTarget prepares one measured band for the distance: the samples of R̄_d inside the fit
+//   BandTarget prepares one measured band for the distance (with the measurement's thickness and
+//   source disk, whose quadrature it prepares once): the samples of R̄_d inside the fit
 //   interval [r0, r1] (positive values only; of more than max_samples every k-th is kept, a coarser
 //   quadrature on the measured radii), their trapezoid weights w_i / (r1 − r0) and the
 //   cube roots of the mean-normalised measured profile, (R̄_d(r_i)/μ')^(1/3), μ' = Σ w_i R̄_d(r_i) /
@@ -52,19 +59,26 @@ struct ForwardModel {
     return rho_table->rho(albedo, sigma_t_per_mm * thickness_mm);
   }
 
-  // Profile at each of r_mm (1/mm²), eq. 3.1.
+  // Profile at each of r_mm (1/mm²), eq. 3.1, of a pencil beam (source_radius_mm = 0) or of a
+  // uniformly lit disk of source_radius_mm (the §3.4 fibre).
   template <typename T>
   void profile(const T& albedo, const T& sigma_t_per_mm, double thickness_mm, const std::vector<double>& r_mm,
-               T* out) const {
-    optics::qd_gaussians(albedo, sigma_t_per_mm, eta, thickness_mm).profile(r_mm, out);
+               T* out, double source_radius_mm = 0.0) const {
+    const auto g = optics::qd_gaussians(albedo, sigma_t_per_mm, eta, thickness_mm);
+    if (source_radius_mm > 0)
+      g.disk_profile(r_mm, source_radius_mm, out);
+    else
+      g.profile(r_mm, out);
   }
 };
 
 struct BandTarget {
   double thickness_mm = 0.0;
-  double rho = 0.0;                  // ρ̄
-  std::vector<double> r_mm, weight;  // samples in [r0, r1] and trapezoid weights / (r1 − r0)
-  std::vector<double> target_cbrt;   // (R̄_d(r_i)/μ')^(1/3)
+  double source_radius_mm = 0.0;        // 0: pencil beam; else the fibre's disk (Measurement)
+  optics::detail::DiskQuadrature disk;  // of r_mm over that disk (empty for a pencil beam)
+  double rho = 0.0;                     // ρ̄
+  std::vector<double> r_mm, weight;     // samples in [r0, r1] and trapezoid weights / (r1 − r0)
+  std::vector<double> target_cbrt;      // (R̄_d(r_i)/μ')^(1/3)
   std::array<double, 2> range_mm{0, 0};
   int num_residuals() const { return static_cast<int>(r_mm.size()) + 1; }
 };
@@ -80,9 +94,14 @@ template <typename T>
 void appearance_residuals(const ForwardModel& model, const BandTarget& target, const T& albedo,
                           const T& sigma_t_per_mm, T* out) {
   const std::size_t n = target.r_mm.size();
-  out[n] = std::sqrt(model.rho_weight) * (model.rho(albedo, sigma_t_per_mm, target.thickness_mm) - T(target.rho));
+  out[n] =
+      std::sqrt(model.rho_weight) * (model.rho(albedo, sigma_t_per_mm, target.thickness_mm) - T(target.rho));
   if (n == 0) return;
-  model.profile(albedo, sigma_t_per_mm, target.thickness_mm, target.r_mm, out);
+  if (target.source_radius_mm > 0)
+    optics::qd_gaussians(albedo, sigma_t_per_mm, model.eta, target.thickness_mm)
+        .disk_profile(target.disk, n, out);
+  else
+    model.profile(albedo, sigma_t_per_mm, target.thickness_mm, target.r_mm, out);
   T mu(0.0);
   for (std::size_t i = 0; i < n; ++i) mu += target.weight[i] * out[i];
   using std::cbrt;

@@ -12,7 +12,10 @@
 //                           the three vectors have one length (possibly 0: no profile measured);
 //     fit_range_mm          optional manual override [r0, r1] (r0 < r1) of the §3.5.2 fit interval.
 //   thickness_mm is > 0 or +infinity (semi-infinite; written as JSON null); eta > 1 is the
-//   relative refractive index of the sample (1.41 for silicone, §3.3). provenance is a free JSON
+//   relative refractive index of the sample (1.41 for silicone, §3.3). fibre_diameter_mm in [0, 100]
+//   is the diameter of the uniformly lit disk the profile's light entered through (the §3.4 contact
+//   fibre, 1 mm); 0 (the default, and files without the field) means a pencil beam. The fitter
+//   models the profile under that disk (fit/forward.h). provenance is a free JSON
 //   object (instrument, date, program, software revision, or "synthetic": {...}).
 //
 //   A Database lists samples with the known concentrations (weight fractions in [0, 1]) of every
@@ -49,6 +52,7 @@ struct Measurement {
   std::string sample;
   double thickness_mm = std::numeric_limits<double>::infinity();  // +inf allowed, written as null
   double eta = 1.41;
+  double fibre_diameter_mm = 0.0;  // source disk of the profile (§3.4 fibre); 0 = pencil beam
   std::vector<BandMeasurement> bands;
   nlohmann::json provenance = nlohmann::json::object();
 

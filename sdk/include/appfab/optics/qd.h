@@ -49,6 +49,10 @@
 
 namespace appfab::optics {
 
+namespace detail {
+struct DiskQuadrature;
+}
+
 // The profile as a sum of 2-D Gaussians: R(r) = sum_i weight[i] exp(-r^2 / (2 v_i)) / (2 pi v_i).
 template <typename T>
 struct QdGaussians {
@@ -60,6 +64,17 @@ struct QdGaussians {
   // equally spaced radii, by the exact recurrence g(r + h) = g(r) q(r), q(r + h) = q(r) e^{-h^2/v}
   // instead of one exp per Gaussian and radius (restarted every kQdRunLength radii).
   void profile(std::span<const double> r_mm, T* out) const;
+  // The profile of a source spread uniformly over a disk of source_radius_mm (> 0) centred on r = 0
+  // (the §3.4 instrument's 1 mm fibre), per unit total power: R averaged over the disk's points,
+  //   R_disk(r) = 1/(pi a^2) ∫_{|s| < a} R(|p - s|) ds = ∫ R(t) p_r(t) dt,  |p| = r,
+  // with p_r(t) = 2 t theta_r(t) / (pi a^2) the density of the distance t = |p - s| (theta_r(t): the
+  // half angle of the arc of radius t about p inside the disk), by Gauss-Legendre quadrature in the
+  // arc's angle (detail::disk_quadrature; relative error < 2e-6 for r >= a + 0.4 mm on the profiles
+  // of §3.3's range, ~1e-3 on the disk itself, r <= a; qd_test). Tends to profile() as
+  // source_radius_mm -> 0.
+  void disk_profile(std::span<const double> r_mm, double source_radius_mm, T* out) const;
+  // The same with a quadrature prepared once (detail::disk_quadrature) for n_radii radii.
+  void disk_profile(const detail::DiskQuadrature& quadrature, std::size_t n_radii, T* out) const;
   T total() const;
 };
 
@@ -73,6 +88,9 @@ T qd_profile(const T& albedo, const T& sigma_t_per_mm, double eta, double thickn
 
 std::vector<double> qd_profile(double albedo, double sigma_t_per_mm, double eta, double thickness_mm,
                                std::span<const double> r_mm);
+// The profile under a uniform disk source of source_radius_mm (0: the pencil beam, qd_profile).
+std::vector<double> qd_disk_profile(double albedo, double sigma_t_per_mm, double eta, double thickness_mm,
+                                    double source_radius_mm, std::span<const double> r_mm);
 
 // 2 pi ∫_0^inf R(r) r dr, the multiple-scattering exitance per entering power.
 template <typename T>
@@ -188,6 +206,20 @@ constexpr double kQdImageTolerance = 1e-12;
 // 1e-18 sigma_t^2 v_max ~ 3e-17 / (1 - alpha), below 3e-12 for alpha <= 0.99999.
 constexpr double kQdAttenuationFloor = 1e-18;
 constexpr int kQdRunLength = 64;  // radii per recurrence restart (rounding grows ~ run^2 ulp)
+
+// Disk source (QdGaussians::disk_profile): Gauss-Legendre nodes per quadrature part.
+constexpr int kQdDiskNodes = 12;
+// The quadrature of R_disk(r_j) = sum_k weight[k] R(t[k]) over owner[k] == j, for a disk of
+// radius_mm: for r > a the distance t = r + a cos(phi), phi in (0, pi), weight
+// 2 t theta(t) a sin(phi) / (pi a^2) dphi; for r <= a the full circles t in (0, a - r) (weight
+// 2 t / a^2 dt) and the arcs t = a + r cos(phi). Nodes are ordered node-major for r > a, so that
+// equally spaced r_mm give equally spaced runs of t (the fast path of profile()).
+// Error(kInvalidArgument) for a radius that is not finite and > 0 or a radius r_j < 0.
+struct DiskQuadrature {
+  std::vector<double> t, weight;
+  std::vector<std::size_t> owner;
+};
+DiskQuadrature disk_quadrature(std::span<const double> r_mm, double radius_mm);
 
 }  // namespace detail
 
@@ -315,6 +347,19 @@ void QdGaussians<T>::profile(std::span<const double> r_mm, T* out) const {
     out[j] = T(value[j]);
     for (int k = 0; k < N; ++k) detail::set_derivative(out[j], k, deriv[std::size_t(k) * m + j]);
   }
+}
+
+template <typename T>
+void QdGaussians<T>::disk_profile(const detail::DiskQuadrature& q, std::size_t n_radii, T* out) const {
+  std::vector<T> at(q.t.size());
+  profile(q.t, at.data());
+  for (std::size_t j = 0; j < n_radii; ++j) out[j] = T(0.0);
+  for (std::size_t k = 0; k < q.t.size(); ++k) out[q.owner[k]] += q.weight[k] * at[k];
+}
+
+template <typename T>
+void QdGaussians<T>::disk_profile(std::span<const double> r_mm, double source_radius_mm, T* out) const {
+  disk_profile(detail::disk_quadrature(r_mm, source_radius_mm), r_mm.size(), out);
 }
 
 template <typename T>
