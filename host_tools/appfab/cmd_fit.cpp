@@ -1,4 +1,5 @@
 // appfab fit material | pigments — single-material fits (§3.5.2) and global pigment parameters (§3.5.3).
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 
@@ -9,12 +10,19 @@
 namespace appfab::cli {
 namespace {
 
+nlohmann::json finite_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+
 nlohmann::json band_fit_json(const fit::BandFit& b) {
   return {{"centre_nm", b.centre_nm},
           {"albedo", b.albedo},
           {"sigma_t_per_mm", b.sigma_t_per_mm},
           {"sigma_s_per_mm", b.sigma_s_per_mm()},
           {"sigma_a_per_mm", b.sigma_a_per_mm()},
+          {"albedo_sigma", finite_or_null(b.albedo_sigma)},
+          {"one_minus_albedo_rel_sigma", finite_or_null(b.albedo_sigma / (1 - b.albedo))},
+          {"sigma_t_sigma_per_mm", finite_or_null(b.sigma_t_sigma_per_mm)},
           {"initial_albedo", b.initial_albedo},
           {"initial_sigma_t_per_mm", b.initial_sigma_t_per_mm},
           {"residual", {{"total", b.residual.total}, {"rho", b.residual.rho}, {"shape", b.residual.shape}}},

@@ -16,23 +16,26 @@ BandTarget make_band_target(const Measurement& m, std::size_t band, std::array<d
   t.rho = b.rho;
   t.range_mm = range_mm;
   if (b.r_mm.empty()) return t;
-  std::vector<double> r, y;
+  t.rho_sigma = b.rho_sigma;
+  std::vector<double> r, y, sy;
   for (std::size_t i = 0; i < b.r_mm.size(); ++i) {
     if (b.r_mm[i] < range_mm[0] - 1e-12 || b.r_mm[i] > range_mm[1] + 1e-12) continue;
     if (!(b.profile[i] > 0)) continue;
     r.push_back(b.r_mm[i]);
     y.push_back(b.profile[i]);
+    sy.push_back(b.profile_sigma[i]);
   }
   // More than max_samples: keep every k-th sample (and the last), a coarser quadrature of eq. 3.9's
   // integral on the measured radii (the cost of every evaluation is proportional to the count).
   require(max_samples == 0 || max_samples >= 3, "max_samples", max_samples, "must be 0 or >= 3");
   if (max_samples > 0 && r.size() > static_cast<std::size_t>(max_samples)) {
     const std::size_t k = (r.size() + max_samples - 2) / (max_samples - 1);
-    std::vector<double> rb, yb;
-    for (std::size_t i = 0; i < r.size(); i += k) rb.push_back(r[i]), yb.push_back(y[i]);
-    if (rb.back() != r.back()) rb.push_back(r.back()), yb.push_back(y.back());
+    std::vector<double> rb, yb, sb;
+    for (std::size_t i = 0; i < r.size(); i += k) rb.push_back(r[i]), yb.push_back(y[i]), sb.push_back(sy[i]);
+    if (rb.back() != r.back()) rb.push_back(r.back()), yb.push_back(y.back()), sb.push_back(sy.back());
     r = std::move(rb);
     y = std::move(yb);
+    sy = std::move(sb);
   }
   if (r.size() < 3) {
     std::ostringstream os;
@@ -55,7 +58,11 @@ BandTarget make_band_target(const Measurement& m, std::size_t band, std::array<d
   t.source_radius_mm = 0.5 * m.fibre_diameter_mm;
   if (t.source_radius_mm > 0) t.disk = optics::detail::disk_quadrature(t.r_mm, t.source_radius_mm);
   t.target_cbrt.resize(n);
-  for (std::size_t i = 0; i < n; ++i) t.target_cbrt[i] = std::cbrt(y[i] / mu);
+  t.target_cbrt_sigma.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    t.target_cbrt[i] = std::cbrt(y[i] / mu);
+    t.target_cbrt_sigma[i] = t.target_cbrt[i] * sy[i] / (3 * y[i]);  // d(y^(1/3)) = y^(1/3) dy / (3y)
+  }
   return t;
 }
 

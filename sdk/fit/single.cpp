@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "appfab/core/parallel.h"
@@ -24,6 +25,36 @@ struct SingleCost {
     return true;
   }
 };
+
+// The 1σ of (α, σt) that the measurement's noise (profile_sigma, rho_sigma) leaves in the fit,
+// linearised at the optimum: the least-squares estimator's covariance (JᵀJ)⁻¹ Jᵀ S J (JᵀJ)⁻¹ with
+// S the residuals' noise variances (the fit is not noise-weighted, hence the sandwich).
+void parameter_sigmas(const ForwardModel& model, const BandTarget& target, const double* x, BandFit& f) {
+  const int nr = target.num_residuals();
+  ceres::AutoDiffCostFunction<SingleCost, ceres::DYNAMIC, 2> cost(new SingleCost{&model, &target}, nr);
+  std::vector<double> res(nr), jac(2 * static_cast<std::size_t>(nr));
+  const double* params[] = {x};
+  double* jacobians[] = {jac.data()};
+  const double inf = std::numeric_limits<double>::infinity();
+  f.albedo_sigma = f.sigma_t_sigma_per_mm = inf;
+  if (!cost.Evaluate(params, res.data(), jacobians)) return;
+  double a00 = 0, a01 = 0, a11 = 0, b00 = 0, b01 = 0, b11 = 0;
+  for (int i = 0; i < nr; ++i) {
+    const double j0 = jac[2 * i], j1 = jac[2 * i + 1];
+    const double s = i + 1 < nr ? std::sqrt(target.weight[i]) * target.target_cbrt_sigma[i]
+                                : std::sqrt(model.rho_weight) * target.rho_sigma;
+    a00 += j0 * j0, a01 += j0 * j1, a11 += j1 * j1;
+    b00 += s * s * j0 * j0, b01 += s * s * j0 * j1, b11 += s * s * j1 * j1;
+  }
+  const double det = a00 * a11 - a01 * a01;
+  if (!(det > 0) || !std::isfinite(det)) return;
+  const double i00 = a11 / det, i01 = -a01 / det, i11 = a00 / det;        // (JᵀJ)⁻¹
+  const double t00 = i00 * b00 + i01 * b01, t01 = i00 * b01 + i01 * b11;  // I B
+  const double t10 = i01 * b00 + i11 * b01, t11 = i01 * b01 + i11 * b11;
+  const double c00 = t00 * i00 + t01 * i01, c11 = t10 * i01 + t11 * i11;  // (I B) I
+  if (c00 >= 0) f.albedo_sigma = std::sqrt(c00);
+  if (c11 >= 0) f.sigma_t_sigma_per_mm = std::sqrt(c11);
+}
 
 }  // namespace
 
@@ -197,6 +228,7 @@ MaterialFit fit_material(const ForwardModel& model, const Measurement& m, const 
     }
     f.albedo = x[0];
     f.sigma_t_per_mm = x[1];
+    parameter_sigmas(model, target, x, f);
     f.residual = appearance_distance(model, target, x[0], x[1]);
     out.bands[b] = f;
   });

@@ -252,6 +252,32 @@ TEST(Single, DenseSampleUnderTheFibreFitsItsMeanFreePathWithin3Percent) {
     EXPECT_GT(pencil.bands[b].sigma_t_per_mm, f.bands[b].sigma_t_per_mm * 1.02) << s.band_centres_nm[b];
 }
 
+// A thin slab leaves 1 − α poorly determined (the profile's decay is set by the thickness more than
+// by absorption): the fit says so through albedo_sigma, and its error is within a few of them.
+TEST(Single, ThinSlabReportsHowPoorlyTheAlbedoIsDetermined) {
+  PigmentSet s;
+  s.components = {"white", "base"};
+  s.band_centres_nm = {650};
+  s.sigma_s_per_mm = {{2197.8}, {0}};  // at c = 0.001: σt 2.2 /mm, α = 0.999
+  s.sigma_a_per_mm = {{2.2}, {0}};
+  SynthOptions so;
+  so.photons = 30000;
+  so.seed = 5;
+  const ForwardModel model;
+  double rel[2] = {0, 0};
+  int k = 0;
+  for (double d : {5.0, 30.0}) {
+    const Measurement m = synthesize(s, {0.001, 0.999}, d, "white", so);
+    const BandFit f = fit_material(model, m, SingleFitOptions{}).bands[0];
+    ASSERT_TRUE(std::isfinite(f.albedo_sigma)) << d;
+    EXPECT_GT(f.albedo_sigma, 0.0);
+    EXPECT_GT(f.sigma_t_sigma_per_mm, 0.0);
+    rel[k++] = f.albedo_sigma / (1 - f.albedo);
+    EXPECT_LT(std::abs(f.albedo - 0.999), 5 * f.albedo_sigma + 2e-5) << d << " mm: α " << f.albedo;
+  }
+  EXPECT_GT(rel[0], 2 * rel[1]) << "thin " << rel[0] << ", thick " << rel[1];
+}
+
 TEST(Single, ParallelForRunsEveryIndexOnceAndRethrows) {
   for (int threads : {1, 2, 5}) {
     std::vector<int> hits(37, 0);

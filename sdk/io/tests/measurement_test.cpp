@@ -78,6 +78,25 @@ TEST(Measurement, SemiInfiniteThicknessIsWrittenAsNull) {
   EXPECT_TRUE(std::isinf(r.thickness_mm));
 }
 
+TEST(Measurement, FibreDiameterIsOptionalAndChecked) {
+  Measurement m = sample_measurement();
+  json j;
+  to_json(j, m);
+  EXPECT_FALSE(j.contains("fibre_diameter_mm"));  // a pencil beam, as files written before the field
+  Measurement r;
+  from_json(j, r);
+  EXPECT_EQ(r.fibre_diameter_mm, 0.0);
+  m.fibre_diameter_mm = 1.0;
+  to_json(j, m);
+  EXPECT_EQ(j["fibre_diameter_mm"], 1.0);
+  from_json(j, r);
+  EXPECT_EQ(r.fibre_diameter_mm, 1.0);
+  j["fibre_diameter_mm"] = -1.0;
+  EXPECT_NE(error_of([&] { from_json(j, r); }).find("fibre_diameter_mm"), std::string::npos);
+  j["fibre_diameter_mm"] = "wide";
+  EXPECT_NE(error_of([&] { from_json(j, r); }).find("fibre_diameter_mm"), std::string::npos);
+}
+
 TEST(Measurement, RejectsBadFieldsNamingThem) {
   json j;
   to_json(j, sample_measurement());

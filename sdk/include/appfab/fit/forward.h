@@ -74,11 +74,13 @@ struct ForwardModel {
 
 struct BandTarget {
   double thickness_mm = 0.0;
-  double source_radius_mm = 0.0;        // 0: pencil beam; else the fibre's disk (Measurement)
-  optics::detail::DiskQuadrature disk;  // of r_mm over that disk (empty for a pencil beam)
-  double rho = 0.0;                     // ρ̄
-  std::vector<double> r_mm, weight;     // samples in [r0, r1] and trapezoid weights / (r1 − r0)
-  std::vector<double> target_cbrt;      // (R̄_d(r_i)/μ')^(1/3)
+  double source_radius_mm = 0.0;          // 0: pencil beam; else the fibre's disk (Measurement)
+  optics::detail::DiskQuadrature disk;    // of r_mm over that disk (empty for a pencil beam)
+  double rho = 0.0;                       // ρ̄
+  std::vector<double> r_mm, weight;       // samples in [r0, r1] and trapezoid weights / (r1 − r0)
+  std::vector<double> target_cbrt;        // (R̄_d(r_i)/μ')^(1/3)
+  std::vector<double> target_cbrt_sigma;  // its 1σ from profile_sigma: (R̄/μ')^(1/3) σ_i / (3 R̄_i)
+  double rho_sigma = 0.0;                 // 1σ of ρ̄
   std::array<double, 2> range_mm{0, 0};
   int num_residuals() const { return static_cast<int>(r_mm.size()) + 1; }
 };

@@ -11,7 +11,10 @@
 //   (D = 1/(3σt), so σt = |s| / √(3(1 − α))), then init_iterations − 1 more rounds with the measured d.
 //   fit_material(): Levenberg–Marquardt (Ceres) on eq. 3.7 from the initial guess, with bounds
 //   α ∈ [1e-6, 1 − 1e-9], σt ∈ [1e-6, 1e6] 1/mm. Returns per band α, σt, σs = ασt, σa = (1−α)σt, the
-//   residual F and its parts, the range, the iterations and Ceres' termination message.
+//   residual F and its parts, the range, the iterations and Ceres' termination message, and the
+//   1σ of α and σt that the measurement's noise (profile_sigma, rho_sigma) leaves in the fit: the
+//   linearised covariance (JᵀJ)⁻¹ JᵀSJ (JᵀJ)⁻¹ at the optimum (S: the residuals' noise variances).
+//   It is the per-fit counterpart of eq. 3.10's confidence, which needs a database of residuals.
 //   confidence(): eq. 3.10, z_m = min(μ_d / (d_m − d_75% + μ_d), 1), with μ_d the median and d_75% the
 //   75th percentile of the residuals of one band over the database; z = 1 where the denominator is
 //   not positive. Errors: Error(kInvalidArgument) naming the option, or naming the measurement and
@@ -58,6 +61,10 @@ struct BandFit {
   double sigma_s_per_mm() const { return albedo * sigma_t_per_mm; }
   double sigma_a_per_mm() const { return (1.0 - albedo) * sigma_t_per_mm; }
   double initial_albedo = 0.0, initial_sigma_t_per_mm = 0.0;
+  // 1σ of α and σt that the measurement's noise leaves (linearised at the optimum; +inf where the
+  // fit does not determine them). On thin slabs 1 − α is poorly determined: albedo_sigma / (1 − α)
+  // says how poorly.
+  double albedo_sigma = 0.0, sigma_t_sigma_per_mm = 0.0;
   Distance residual;
   std::array<double, 2> range_mm{0, 0};
   int iterations = 0;
