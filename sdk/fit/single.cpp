@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "appfab/core/parallel.h"
@@ -24,6 +25,36 @@ struct SingleCost {
     return true;
   }
 };
+
+// The 1σ of (α, σt) that the measurement's noise (profile_sigma, rho_sigma) leaves in the fit,
+// linearised at the optimum: the least-squares estimator's covariance (JᵀJ)⁻¹ Jᵀ S J (JᵀJ)⁻¹ with
+// S the residuals' noise variances (the fit is not noise-weighted, hence the sandwich).
+void parameter_sigmas(const ForwardModel& model, const BandTarget& target, const double* x, BandFit& f) {
+  const int nr = target.num_residuals();
+  ceres::AutoDiffCostFunction<SingleCost, ceres::DYNAMIC, 2> cost(new SingleCost{&model, &target}, nr);
+  std::vector<double> res(nr), jac(2 * static_cast<std::size_t>(nr));
+  const double* params[] = {x};
+  double* jacobians[] = {jac.data()};
+  const double inf = std::numeric_limits<double>::infinity();
+  f.albedo_sigma = f.sigma_t_sigma_per_mm = inf;
+  if (!cost.Evaluate(params, res.data(), jacobians)) return;
+  double a00 = 0, a01 = 0, a11 = 0, b00 = 0, b01 = 0, b11 = 0;
+  for (int i = 0; i < nr; ++i) {
+    const double j0 = jac[2 * i], j1 = jac[2 * i + 1];
+    const double s = i + 1 < nr ? std::sqrt(target.weight[i]) * target.target_cbrt_sigma[i]
+                                : std::sqrt(model.rho_weight) * target.rho_sigma;
+    a00 += j0 * j0, a01 += j0 * j1, a11 += j1 * j1;
+    b00 += s * s * j0 * j0, b01 += s * s * j0 * j1, b11 += s * s * j1 * j1;
+  }
+  const double det = a00 * a11 - a01 * a01;
+  if (!(det > 0) || !std::isfinite(det)) return;
+  const double i00 = a11 / det, i01 = -a01 / det, i11 = a00 / det;        // (JᵀJ)⁻¹
+  const double t00 = i00 * b00 + i01 * b01, t01 = i00 * b01 + i01 * b11;  // I B
+  const double t10 = i01 * b00 + i11 * b01, t11 = i01 * b01 + i11 * b11;
+  const double c00 = t00 * i00 + t01 * i01, c11 = t10 * i01 + t11 * i11;  // (I B) I
+  if (c00 >= 0) f.albedo_sigma = std::sqrt(c00);
+  if (c11 >= 0) f.sigma_t_sigma_per_mm = std::sqrt(c11);
+}
 
 }  // namespace
 
@@ -80,20 +111,46 @@ std::array<double, 2> find_fit_range(const BandMeasurement& band, const FitRange
         << o.min_samples << ")";
     throw Error(ErrorCode::kInvalidArgument, why.str());
   }
+  // Shrink [lo, hi) one end sample at a time. Each step needs the least-squares line of the window
+  // and its RMS: running sums of the window, shifted by a reference sample (x0, y0) so they stay
+  // well conditioned, updated in O(1) per dropped sample and recomputed from scratch whenever the
+  // window has halved since the last recomputation (O(n) in all; the same line as fit_line to
+  // rounding, ~1e-12 relative).
   std::size_t lo = 0, hi = x.size();  // [lo, hi)
+  double x0 = 0, y0 = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
+  std::size_t recomputed_width = 0;
+  auto accumulate = [&](std::size_t i, double sign) {
+    const double u = x[i] - x0, v = y[i] - y0;
+    sx += sign * u, sy += sign * v, sxx += sign * u * u, sxy += sign * u * v, syy += sign * v * v;
+  };
+  auto recompute = [&] {
+    const std::size_t mid = lo + (hi - lo) / 2;
+    x0 = x[mid], y0 = y[mid];
+    sx = sy = sxx = sxy = syy = 0;
+    for (std::size_t i = lo; i < hi; ++i) accumulate(i, 1.0);
+    recomputed_width = hi - lo;
+  };
+  recompute();
   while (true) {
-    const std::vector<double> xs(x.begin() + lo, x.begin() + hi), ys(y.begin() + lo, y.begin() + hi);
-    const LineFit f = fit_line(xs, ys);
-    if (f.rms <= o.line_tolerance) break;
+    if (2 * (hi - lo) <= recomputed_width) recompute();
+    const double n = static_cast<double>(hi - lo);
+    const double mx = sx / n, my = sy / n;
+    const double cxx = sxx - n * mx * mx, cxy = sxy - n * mx * my, cyy = syy - n * my * my;
+    require(cxx > 0, "fit_line: all x are equal");
+    const double slope = cxy / cxx, intercept = my - slope * mx;  // in the shifted coordinates
+    const double rms = std::sqrt(std::max(0.0, cyy - slope * cxy) / n);
+    if (rms <= o.line_tolerance) break;
     const bool can_shrink = static_cast<int>(hi - lo) > o.min_samples &&
                             std::min(x[hi - 1] - x[lo + 1], x[hi - 2] - x[lo]) >= o.min_length_mm;
     if (!can_shrink) break;
-    const double e_lo = std::abs(ys.front() - (f.intercept + f.slope * xs.front()));
-    const double e_hi = std::abs(ys.back() - (f.intercept + f.slope * xs.back()));
-    if (e_lo >= e_hi)
+    auto deviation = [&](std::size_t i) { return std::abs((y[i] - y0) - (intercept + slope * (x[i] - x0))); };
+    if (deviation(lo) >= deviation(hi - 1)) {
+      accumulate(lo, -1.0);
       ++lo;
-    else
+    } else {
       --hi;
+      accumulate(hi, -1.0);
+    }
   }
   return {x[lo], x[hi - 1]};
 }
@@ -173,6 +230,7 @@ MaterialFit fit_material(const ForwardModel& model, const Measurement& m, const 
     }
     f.albedo = x[0];
     f.sigma_t_per_mm = x[1];
+    parameter_sigmas(model, target, x, f);
     f.residual = appearance_distance(model, target, x[0], x[1]);
     out.bands[b] = f;
   });
