@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <sstream>
 
 #include "appfab/core/error.h"
@@ -213,8 +214,16 @@ void write_plan(const Plan& plan, const std::string& out_path, Language language
   nlohmann::json summary = summary_json(plan);
   summary["toolpath"] = out_path;
   summary["toolpath_language"] = language == Language::kRml1 ? "rml1" : "gcode";
-  write_file_atomic(out_path + ".json", summary.dump(2) + "\n");
+  // The toolpath first, its summary last: a summary never describes a toolpath that is not there
+  // (a failed summary write takes the new toolpath away again).
   write_file_atomic(out_path, text);
+  try {
+    write_file_atomic(out_path + ".json", summary.dump(2) + "\n");
+  } catch (...) {
+    std::error_code ignored;
+    std::filesystem::remove(out_path, ignored);
+    throw;
+  }
 }
 
 }  // namespace appfab::cam

@@ -49,7 +49,7 @@ double parse_number(const std::string& s, const std::string& what, int line) {
 
 // ---------------------------------------------------------------------------------------------
 // G-code (RS-274 subset).
-std::vector<ParsedMove> parse_gcode_text(const std::string& text, const std::string& what) {
+std::vector<ParsedMove> parse_gcode_text(const std::string& text, const std::string& what, ProgramEnd* end) {
   std::vector<ParsedMove> out;
   std::istringstream in(text);
   std::string raw;
@@ -58,7 +58,7 @@ std::vector<ParsedMove> parse_gcode_text(const std::string& text, const std::str
   double scale = 1.0;  // G21 mm; G20 inch
   double x = 0, y = 0, z = 0, feed = 0, rpm = 0;
   bool spindle = false;
-  int starts = 0;
+  int starts = 0, end_line = 0, last_line = 0;
   while (std::getline(in, raw)) {
     ++line;
     std::string s;
@@ -75,6 +75,7 @@ std::vector<ParsedMove> parse_gcode_text(const std::string& text, const std::str
     }
     if (s.empty() || s == "%") continue;
     if (ended) bad(what, line, "code after the program end (M2/M30)");
+    last_line = line;
     std::map<char, double> words;
     std::vector<int> gs, ms;
     std::size_t k = 0;
@@ -132,7 +133,11 @@ std::vector<ParsedMove> parse_gcode_text(const std::string& text, const std::str
           break;
         case 5: spindle = false; break;
         case 2:
-        case 30: ended = true; break;
+        case 30:
+          ended = true;
+          end_line = line;
+          spindle = false;  // RS-274: the program end stops the spindle
+          break;
         case 6:
         case 7:
         case 8:
@@ -152,13 +157,14 @@ std::vector<ParsedMove> parse_gcode_text(const std::string& text, const std::str
     out.push_back(
         {motion == 0, x, y, z, motion == 0 ? 0.0 : feed, rpm, spindle, line, std::max(0, starts - 1)});
   }
+  if (end) *end = {ended, end_line, spindle, starts, last_line};
   return out;
 }
 
 // ---------------------------------------------------------------------------------------------
 // RML-1 (Roland RML-1 Programming Guideline: commands separated by ';' or the next command,
 // parameters separated by ',', coordinates in 1/100 mm).
-std::vector<ParsedMove> parse_rml_text(const std::string& text, const std::string& what) {
+std::vector<ParsedMove> parse_rml_text(const std::string& text, const std::string& what, ProgramEnd* end) {
   std::vector<ParsedMove> out;
   std::size_t k = 0;
   int line = 1;
@@ -199,9 +205,11 @@ std::vector<ParsedMove> parse_rml_text(const std::string& text, const std::strin
     if (spindle_armed && !spindle) spindle = true, ++starts;
     out.push_back({false, x, y, z, v, rpm, spindle, line, std::max(0, starts - 1)});
   };
+  int last_line = 0;
   while (true) {
     skip();
     if (k >= text.size()) break;
+    last_line = line;
     std::string cmd;
     if (text[k] == '^') {
       ++k;
@@ -248,6 +256,7 @@ std::vector<ParsedMove> parse_rml_text(const std::string& text, const std::strin
       bad(what, line, "unsupported RML-1 command '" + cmd + "'");
     }
   }
+  if (end) *end = {false, 0, spindle || spindle_armed, starts, last_line};
   return out;
 }
 
@@ -440,8 +449,8 @@ double lowest_tip_within(double r, double ax, double ay, double az, double bx, d
 }
 
 struct SweepResult {
-  double depth_mm = 0;  // deepest cut
-  double rub_mm = 0;    // deepest material met above the cutting length (the shank's part)
+  double depth_mm = 0;                // deepest cut
+  double rub_mm = 0;                  // deepest material met above the cutting length (the shank's part)
   double rub_x_mm = 0, rub_y_mm = 0;  // where (the design's frame)
 };
 
@@ -532,6 +541,17 @@ Setup setup_fields(const nlohmann::json& j, const std::string& what) {
   } catch (const nlohmann::json::exception& e) {
     throw Error(ErrorCode::kFormat, what + ": incomplete set-up: " + e.what());
   }
+}
+
+// The number of operations the summary beside the toolpath (<path>.json, post.cpp) lists; -1 when
+// there is no summary or it lists no tools.
+int planned_operations(const std::string& path) {
+  const std::string side = path + ".json";
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(side, ec)) return -1;
+  const auto j = nlohmann::json::parse(read_file(side), nullptr, false);
+  if (j.is_discarded() || !j.is_object() || !j.contains("tools") || !j["tools"].is_array()) return -1;
+  return static_cast<int>(j["tools"].size());
 }
 
 Setup read_setup(const std::string& path, const std::string& text, bool gcode) {
@@ -667,7 +687,9 @@ VerifyReport verify_toolpath(const std::string& path, const Machine& machine,
   const bool is_rml = head.find("^IN") != std::string::npos || head.find("^PA") != std::string::npos ||
                       (head.find('G') == std::string::npos && head.find('Z') != std::string::npos &&
                        head.find(';') != std::string::npos && head.find('(') == std::string::npos);
-  auto moves = is_rml ? parse_rml_text(text, "'" + path + "'") : parse_gcode_text(text, "'" + path + "'");
+  ProgramEnd end;
+  auto moves =
+      is_rml ? parse_rml_text(text, "'" + path + "'", &end) : parse_gcode_text(text, "'" + path + "'", &end);
   const Setup su = read_setup(path, text, !is_rml);
   if (is_rml)  // RML-1 has no rapid command: moves at the machine's rapid speed are the rapids
     for (auto& m : moves) m.rapid = m.feed_mm_per_s >= machine.rapid_xy_mm_per_s - 1e-9;
@@ -677,6 +699,25 @@ VerifyReport verify_toolpath(const std::string& path, const Machine& machine,
     if (static_cast<int>(rep.violations.size()) < opt.max_violations_listed) rep.violations.push_back(s);
     ++rep.violation_count;
   };
+
+  // A complete job for this machine: its language, its end as the planner writes it (post.cpp:
+  // G-code "M5 / M2", RML-1 "!MC0;" after every operation) and, with a summary beside it, the
+  // operations the summary lists. A file cut short fails one of these.
+  const Language file_lang = is_rml ? Language::kRml1 : Language::kGcode;
+  const auto lang_name = [](Language l) { return l == Language::kRml1 ? std::string("RML-1") : "G-code"; };
+  if (file_lang != machine.language)
+    violation("'" + path + "' is " + lang_name(file_lang) + "; machine '" + machine.name + "' takes " +
+              lang_name(machine.language) + " only (its profile's 'language')");
+  if (!is_rml && !end.program_end)
+    violation("the program does not end: no M2/M30 after line " + std::to_string(end.last_line) +
+              " (a truncated file?)");
+  if (end.spindle_on)
+    violation(std::string("the job ends with the spindle on (no ") + (is_rml ? "!MC0" : "M5/M2") +
+              " after line " + std::to_string(end.last_line) + "; a truncated file?)");
+  if (const auto planned = planned_operations(path); planned >= 0 && planned != end.operations)
+    violation("the file has " + std::to_string(end.operations) +
+              " operation(s) (spindle starts), its summary '" + path + ".json' lists " +
+              std::to_string(planned) + " (a truncated file?)");
 
   // The stock grid: aligned with the design samples, covering the stock footprint.
   const double p = design.pixel_mm;

@@ -19,13 +19,15 @@ TEST(CamCli, PlanThenVerifyGcodeAndRml) {
   write_heightmap_exr(dir + "/mesa.exr", testing::mesa_surface(8, 0.1, 1.0, 2.0, 70, 3));
   for (const std::string fmt : {"gcode", "rml"}) {
     const std::string out = dir + "/mesa." + fmt;
+    // Each machine takes one language (its profile's "language").
+    const std::string machine = fmt == "rml" ? "roland-egx600" : "generic-gcode";
     auto r = run_command({bin_path("appfab"),
                           "cam",
                           "plan",
                           "--heightmap",
                           dir + "/mesa.exr",
                           "--machine",
-                          "roland-egx600",
+                          machine,
                           "--tool",
                           "vbit:30:0.1:2",
                           "--stepover-mm",
@@ -45,8 +47,8 @@ TEST(CamCli, PlanThenVerifyGcodeAndRml) {
     EXPECT_GT(j["estimated_minutes"].get<double>(), 0);
     EXPECT_NEAR(j["bounds_mm"]["z"]["max"].get<double>(), 5.0, 1e-9);  // safe Z above the stock top
     EXPECT_TRUE(j.contains("max_gouge_mm") && j.contains("scallop_mm"));
-    r = run_command({bin_path("appfab"), "cam", "verify", "--toolpath", out, "--machine", "roland-egx600",
-                     "--tool", "vbit:30:0.1:2", "--against", dir + "/mesa.exr", "--json"});
+    r = run_command({bin_path("appfab"), "cam", "verify", "--toolpath", out, "--machine", machine, "--tool",
+                     "vbit:30:0.1:2", "--against", dir + "/mesa.exr", "--json"});
     ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
     const auto v = nlohmann::json::parse(r.out);
     EXPECT_TRUE(v["ok"].get<bool>());

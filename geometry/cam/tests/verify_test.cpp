@@ -81,11 +81,11 @@ TEST(Verify, NoGougeBetweenToolpointsWhereTheTipHeightCrests) {
   for (int j = 2; j < m.ny; j += 5)
     for (int i = 3 + j % 3; i < m.nx; i += 6) m.at(i, j) = 1.1f;
   for (double step : {0.13, 0.17}) {
-    const auto rep = plan_and_verify(m, "generic-gcode", "vbit:30:0.1:2", step, 10, 2, Language::kGcode,
-                                     "pillars.nc");
+    const auto rep =
+        plan_and_verify(m, "generic-gcode", "vbit:30:0.1:2", step, 10, 2, Language::kGcode, "pillars.nc");
     EXPECT_TRUE(rep.ok()) << (rep.violations.empty() ? "" : rep.violations[0]);
-    EXPECT_LT(rep.max_gouge_mm, 0.005) << "step-over " << step << " at " << rep.gouge_x_mm << ", "
-                                       << rep.gouge_y_mm;
+    EXPECT_LT(rep.max_gouge_mm, 0.005)
+        << "step-over " << step << " at " << rep.gouge_x_mm << ", " << rep.gouge_y_mm;
   }
 }
 
@@ -383,6 +383,80 @@ TEST(Verify, NoShankRubBesideWallsTallerThanTheConeInAnyDirection) {
     EXPECT_EQ(rep.violation_count, 0) << path << "\n" << listed;
     EXPECT_LT(rep.max_gouge_mm, 0.01) << path << " at " << rep.gouge_x_mm << ", " << rep.gouge_y_mm;
   }
+}
+
+// A job cut short (a failed copy or transfer: the file ends mid-number, without its M5/M2, or
+// between operations) does not end as the planner ends it and fails verification; so does a file
+// in a language the machine does not take.
+bool any_violation(const VerifyReport& r, const std::string& what) {
+  for (const auto& v : r.violations)
+    if (v.find(what) != std::string::npos) return true;
+  return false;
+}
+
+TEST(Verify, TruncatedJobsFail) {
+  const HeightMap m = mesa_surface(6, 0.1, 1.0, 2.0, 70, 2);
+  for (const Language lang : {Language::kGcode, Language::kRml1}) {
+    const bool rml = lang == Language::kRml1;
+    const Machine mc = load_machine(rml ? "roland-egx600" : "generic-gcode");
+    const PlanOptions o =
+        testing::rough_finish_options("vbit:30:0.1:2", "flat:1", 0.3, 10, 4, rml ? 0.01 : 0.001);
+    const std::string dir = temp_dir("trunc");
+    const std::string full_path = dir + (rml ? "/job.rml" : "/job.nc");
+    write_plan(plan_toolpath(m, mc, o), full_path, lang);
+    const std::vector<std::string> tools = {"flat:1", "vbit:30:0.1:2"};
+    const auto full = verify_toolpath(full_path, mc, tools, m);
+    ASSERT_TRUE(full.ok()) << (full.violations.empty() ? "" : full.violations[0]);
+    const std::string text = read_file(full_path);
+    const std::string summary = read_file(full_path + ".json");
+
+    // Cuts: half the file; mid-number in the last operation; just before the last spindle stop;
+    // right after the first operation's spindle stop (a whole operation missing).
+    const std::string stop = rml ? "!MC0;" : "M5\n";
+    const std::size_t last_stop = text.rfind(stop), first_stop = text.find(stop);
+    ASSERT_NE(first_stop, last_stop);  // two operations: roughing, finishing
+    std::size_t mid_number = text.rfind('.', last_stop) + 2;
+    if (rml) mid_number = text.rfind(',', last_stop) + 2;
+    const std::vector<std::pair<std::size_t, std::string>> cuts = {
+        {text.size() / 2, "half"},
+        {mid_number, "mid-number"},
+        {last_stop, "before the last spindle stop"},
+        {first_stop + stop.size(), "after the first operation"}};
+    int reported = 0;  // cuts on a command boundary parse: the verifier's checks must catch them
+    for (const auto& [n, name] : cuts) {
+      const std::string cut_path = dir + "/cut" + (rml ? ".rml" : ".nc");
+      write_file_atomic(cut_path, text.substr(0, n));
+      write_file_atomic(cut_path + ".json", summary);  // the summary of the complete job beside it
+      // A cut inside a command is a format error naming the line; any other cut is a violation.
+      try {
+        const auto rep = verify_toolpath(cut_path, mc, tools, m);
+        EXPECT_FALSE(rep.ok()) << (rml ? "RML-1 " : "G-code ") << name << " (" << n << " of " << text.size()
+                               << " bytes)";
+        EXPECT_TRUE(any_violation(rep, "truncated")) << name;
+        ++reported;
+      } catch (const Error& e) {
+        EXPECT_EQ(e.code(), ErrorCode::kFormat) << name << ": " << e.what();
+      }
+    }
+    EXPECT_GE(reported, 2) << (rml ? "RML-1" : "G-code");
+    // The G-code cut also fails without a summary (the set-up is in its header).
+    if (!rml) {
+      const std::string bare = dir + "/bare.nc";
+      write_file_atomic(bare, text.substr(0, last_stop));
+      const auto rep = verify_toolpath(bare, mc, tools, m);
+      EXPECT_TRUE(any_violation(rep, "no M2/M30")) << "G-code without its end";
+    }
+  }
+}
+
+TEST(Verify, AFileInALanguageTheMachineDoesNotTakeFails) {
+  const HeightMap m = mesa_surface(6, 0.1, 1.0, 2.0, 70, 2);
+  const PlanOptions o = testing::rough_finish_options("vbit:30:0.1:2", "flat:1", 0.3, 10, 4, 0.001);
+  const std::string path = temp_dir("lang") + "/job.nc";
+  write_plan(plan_toolpath(m, load_machine("generic-gcode"), o), path, Language::kGcode);
+  const auto rep = verify_toolpath(path, load_machine("roland-egx600"), {"flat:1", "vbit:30:0.1:2"}, m);
+  EXPECT_FALSE(rep.ok());
+  EXPECT_TRUE(any_violation(rep, "takes RML-1 only"));
 }
 
 TEST(Verify, RejectsMalformedFiles) {

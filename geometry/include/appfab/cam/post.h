@@ -10,7 +10,8 @@
 //   "Z x,y,z;" moves, coordinates as integers in 0.01 mm steps, relative to the user origin.
 //   RML-1 has no comment syntax (unknown characters raise error 1 on the machine), so the header
 //   (job, tool, stock, estimated time, setup) goes into the JSON summary written beside the file
-//   (<out>.json); write_plan() writes both.
+//   (<out>.json); write_plan() writes both, the toolpath first (a failed run leaves no summary
+//   without its toolpath).
 //   summary_json: {"format": "appfab.cam_summary", "version": 1, job, machine, tool(s),
 //   toolpoints, estimated_minutes, bounds_mm {x,y,z {min,max}}, max_gouge_mm, scallop_mm, setup}.
 //   Errors: Error(kInvalidArgument) when a coordinate does not fit RML-1's long range, or a feed

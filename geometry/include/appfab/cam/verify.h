@@ -17,7 +17,11 @@
 //   leaves the stock footprint or goes below the stock bottom, a rapid move that cuts material
 //   (more than rapid_tol_mm), material met above a V-bit's cone (its shank rubs; more than
 //   rapid_tol_mm), a cutting move with the spindle off, feeds or spindle speed outside
-//   the machine's limits. ok == violations.empty().
+//   the machine's limits, and an incomplete or foreign job: a file in a language the machine does
+//   not take (its profile's "language"), a G-code file without its program end (M2/M30), a file
+//   that ends with the spindle on, or one with fewer or more operations than its summary
+//   (<file>.json) lists — what a file cut short (a failed copy or transfer) looks like.
+//   ok == violations.empty().
 //   The stock and origin come from the file's "(appfab-setup ...)" header (G-code) or the summary
 //   written beside it (<file>.json, RML-1 and G-code).
 //   write_png: a shaded (Lambertian, light from the upper left) picture of the simulated surface.
@@ -45,8 +49,20 @@ struct ParsedMove {
   int op = 0;  // operation: 0 until the second spindle start, then 1, ...
 };
 
-std::vector<ParsedMove> parse_gcode_text(const std::string& text, const std::string& what);
-std::vector<ParsedMove> parse_rml_text(const std::string& text, const std::string& what);
+// How a file ends, for the completeness checks: a job the planner wrote ends with its spindle off
+// and, in G-code, with the program end (M5, M2); a truncated file does not.
+struct ProgramEnd {
+  bool program_end = false;  // G-code: M2 or M30 seen (RML-1 has no program end: always false)
+  int program_end_line = 0;
+  bool spindle_on = false;  // the spindle is on (or armed: RML-1 !MC1 before a move) at the end
+  int operations = 0;       // spindle starts (M3/M4, !MC1 followed by a move)
+  int last_line = 0;        // the last line with a command
+};
+
+std::vector<ParsedMove> parse_gcode_text(const std::string& text, const std::string& what,
+                                         ProgramEnd* end = nullptr);
+std::vector<ParsedMove> parse_rml_text(const std::string& text, const std::string& what,
+                                       ProgramEnd* end = nullptr);
 
 struct VerifyOptions {
   double gouge_tol_mm = 0.01;
