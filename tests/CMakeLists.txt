@@ -15,6 +15,11 @@ appfab_add_test(device_cli_tests SOURCES cli/device_cli_test.cpp LIBS appfab_tes
 add_dependencies(device_cli_tests appfab appfab_fw_sim)
 target_compile_definitions(device_cli_tests PRIVATE APPFAB_TEST_DATA_DIR="${APPFAB_DATA_DIR}")
 
+# Outputs never replace inputs; failed runs leave no outputs (host_tools/appfab/outputs.h).
+appfab_add_test(outputs_cli_tests SOURCES cli/outputs_cli_test.cpp LIBS appfab_test_support)
+add_dependencies(outputs_cli_tests appfab)
+target_compile_definitions(outputs_cli_tests PRIVATE APPFAB_TEST_DATA_DIR="${APPFAB_DATA_DIR}")
+
 appfab_add_test(device_list_cli_tests SOURCES cli/device_list_cli_test.cpp
   LIBS appfab_test_support nlohmann_json::nlohmann_json)
 add_dependencies(device_list_cli_tests appfab)
@@ -24,3 +29,4 @@ add_dependencies(lens_cli_tests appfab)
 
 appfab_add_test(capture_cli_tests SOURCES capture_cli/capture_cli_test.cpp LIBS appfab_test_support nlohmann_json::nlohmann_json)
 add_dependencies(capture_cli_tests appfab appfab_fw_sim)
+add_subdirectory(fuzz)

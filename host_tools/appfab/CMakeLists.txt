@@ -1,7 +1,7 @@
 # The appfab executable: main.cpp plus one cmd_<noun>.cpp per subcommand noun. The noun files
 # register themselves (cli.h), so they are compiled straight into the executable.
 # Append-only: one block per noun.
-add_executable(appfab main.cpp cmd_version.cpp)
+add_executable(appfab main.cpp outputs.cpp cmd_version.cpp)
 appfab_target_defaults(appfab)
 target_link_libraries(appfab PRIVATE appfab::core appfab::io CLI11::CLI11 nlohmann_json::nlohmann_json)
 

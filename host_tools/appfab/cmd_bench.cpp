@@ -8,6 +8,7 @@
 #include "appfab/io/measurement.h"
 #include "appfab/recipe/recipe.h"
 #include "cli.h"
+#include "outputs.h"
 
 namespace appfab::cli {
 namespace {
@@ -49,7 +50,7 @@ void register_bench(CLI::App& app, Globals&) {
   auto* table =
       bench->add_subcommand("table-a3", "Write the spec's Table A.3 synthetic pigments (appfab.pigments)");
   static std::string t_out;
-  table->add_option("--out", t_out, "Pigment file to write")->required();
+  writes(table->add_option("--out", t_out, "Pigment file to write")->required());
   table->callback([] {
     fit::write_pigments(t_out, fit::table_a3_pigments());
     std::printf("wrote %s\n", t_out.c_str());
@@ -60,11 +61,13 @@ void register_bench(CLI::App& app, Globals&) {
   static std::string s_pigments, s_conc, s_out;
   static double s_thickness = 30.0;
   static fit::SynthOptions s_opts;
-  synth->add_option("--pigments", s_pigments, "Pigment set (appfab.pigments; default: spec Table A.3)");
-  synth->add_option("--concentrations", s_conc, "{pigment: fraction} JSON or an appfab.recipe")->required();
+  reads(
+      synth->add_option("--pigments", s_pigments, "Pigment set (appfab.pigments; default: spec Table A.3)"));
+  reads(synth->add_option("--concentrations", s_conc, "{pigment: fraction} JSON or an appfab.recipe")
+            ->required());
   synth->add_option("--thickness-mm", s_thickness, "Sample thickness, mm (inf = semi-infinite)")
       ->capture_default_str();
-  synth->add_option("--out", s_out, "Measurement file to write (appfab.measurement)")->required();
+  writes(synth->add_option("--out", s_out, "Measurement file to write (appfab.measurement)")->required());
   add_synth_options(synth, s_opts);
   synth->callback([] {
     const fit::PigmentSet s = pigments_or_table(s_pigments);
@@ -82,19 +85,20 @@ void register_bench(CLI::App& app, Globals&) {
   static int d_targets = 0;
   static double d_thickness = 30.0;
   static fit::SynthOptions d_opts;
-  database->add_option("--pigments", d_pigments, "True pigment set (default: spec Table A.3)");
-  database->add_option("--out", d_out, "Database file to write (appfab.database)")->required();
+  reads(database->add_option("--pigments", d_pigments, "True pigment set (default: spec Table A.3)"));
+  writes(database->add_option("--out", d_out, "Database file to write (appfab.database)")->required());
   database->add_option("--targets", d_targets, "Also synthesise this many targets")->capture_default_str();
-  database->add_option("--targets-dir", d_targets_dir, "Folder for the target measurements");
+  writes(database->add_option("--targets-dir", d_targets_dir, "Folder for the target measurements"));
   database->add_option("--thickness-mm", d_thickness, "Sample thickness, mm")->capture_default_str();
   add_synth_options(database, d_opts);
   database->callback([] {
+    require(d_targets <= 0 || !d_targets_dir.empty(), "--targets needs --targets-dir");
     const fit::PigmentSet s = pigments_or_table(d_pigments);
     const Database db = fit::synthesize_database(s, fit::design_database(s), d_thickness, d_opts);
-    write_database(d_out, db);
+    OutputFiles written;  // the database and its targets, or nothing
+    write_database(written.file(d_out), db);
     std::printf("wrote %s (%zu samples)\n", d_out.c_str(), db.samples.size());
     if (d_targets > 0) {
-      require(!d_targets_dir.empty(), "--targets needs --targets-dir");
       const auto design = fit::design_targets(s, d_targets, d_opts.seed + 17);
       for (std::size_t t = 0; t < design.size(); ++t) {
         fit::SynthOptions o = d_opts;
@@ -102,10 +106,11 @@ void register_bench(CLI::App& app, Globals&) {
         const Measurement m = fit::synthesize(s, s.concentration_vector(design[t].concentrations),
                                               d_thickness, design[t].name, o);
         const std::string path = d_targets_dir + "/" + design[t].name + ".json";
-        write_measurement(path, m);
+        write_measurement(written.file(path), m);
         std::printf("wrote %s\n", path.c_str());
       }
     }
+    written.commit();
   });
 
   auto* validate =
@@ -113,7 +118,8 @@ void register_bench(CLI::App& app, Globals&) {
   static std::string v_out = "docs";
   static fit::StudyOptions v_opts;
   static bool v_no_local = false;
-  validate->add_option("--out", v_out, "Folder for fit_validation.md / .svg / .json")->capture_default_str();
+  writes(validate->add_option("--out", v_out, "Folder for fit_validation.md / .svg / .json")
+             ->capture_default_str());
   validate->add_option("--targets", v_opts.targets, "Number of targets")->capture_default_str();
   validate->add_flag("--no-local", v_no_local, "Skip the local method");
   validate
@@ -130,16 +136,19 @@ void register_bench(CLI::App& app, Globals&) {
   add_synth_options(validate, v_opts.synth);
   validate->callback([] {
     v_opts.local = !v_no_local;
+    OutputFiles written;  // a folder this run creates goes again should it fail
+    written.folder(v_out);
     const fit::StudyResult r = fit::run_study(fit::table_a3_pigments(), v_opts);
     char rho_weight[32];
     std::snprintf(rho_weight, sizeof rho_weight, "%g", v_opts.rho_weight);
-    std::string command =
-        "appfab bench validate --photons " + std::to_string(v_opts.synth.photons) + " --targets " +
-        std::to_string(v_opts.targets) + " --seed " + std::to_string(v_opts.synth.seed) + " --local-rounds " +
-        std::to_string(v_opts.local_options.max_iterations) + " --local-lm-iterations " +
-        std::to_string(v_opts.local_options.pigment_fit.max_iterations) + " --rho-weight " +
-        rho_weight + (v_no_local ? " --no-local" : "");
+    std::string command = "appfab bench validate --photons " + std::to_string(v_opts.synth.photons) +
+                          " --targets " + std::to_string(v_opts.targets) + " --seed " +
+                          std::to_string(v_opts.synth.seed) + " --local-rounds " +
+                          std::to_string(v_opts.local_options.max_iterations) + " --local-lm-iterations " +
+                          std::to_string(v_opts.local_options.pigment_fit.max_iterations) + " --rho-weight " +
+                          rho_weight + (v_no_local ? " --no-local" : "");
     fit::write_study_report(r, v_opts, v_out, command);
+    written.commit();
     std::cout << read_file(v_out + "/fit_validation.md");
   });
 }

@@ -12,6 +12,7 @@
 #include "appfab/core/error.h"
 #include "appfab/io/heightmap.h"
 #include "cli.h"
+#include "outputs.h"
 
 namespace appfab::cli {
 namespace {
@@ -40,6 +41,20 @@ std::string lens_json_path(const std::string& lens) {
   return std::filesystem::is_directory(lens) ? (std::filesystem::path(lens) / "lens.json").string() : lens;
 }
 
+// A design input: a lens folder or lens.json (only a complete `lens design` result), .stl or .exr.
+std::string design_path(const std::string& value) {
+  const std::string path = lens_json_path(value);
+  if (std::filesystem::path(path).extension() == ".json") require_complete_lens(path);
+  return path;
+}
+
+// The files a design option stands for (outputs.h).
+std::vector<std::string> design_files(const std::string& value) {
+  const std::string path = lens_json_path(value);
+  if (std::filesystem::path(path).extension() != ".json") return {path};
+  return {path, (std::filesystem::path(path).parent_path() / "report.json").string()};
+}
+
 struct PlanArgs {
   std::string lens, stl, heightmap, machine = "roland-egx600", tool = "vbit:30:0.1", rough_tool, stock,
                                     origin = "stock-corner", format, out, raster = "x", job = "appfab-cam";
@@ -57,7 +72,7 @@ struct VerifyArgs {
 void run_plan(const PlanArgs& a) {
   const int inputs = !a.lens.empty() + !a.stl.empty() + !a.heightmap.empty();
   if (inputs != 1) throw Error(ErrorCode::kInvalidArgument, "give exactly one of --lens, --stl, --heightmap");
-  const std::string input = !a.lens.empty() ? lens_json_path(a.lens) : !a.stl.empty() ? a.stl : a.heightmap;
+  const std::string input = !a.lens.empty() ? design_path(a.lens) : !a.stl.empty() ? a.stl : a.heightmap;
   const cam::Surface surface = cam::load_surface(input, a.stl_pixel_mm, a.stl_pixel_mm);
   const cam::Machine machine = cam::load_machine(a.machine);
   cam::PlanOptions o;
@@ -86,6 +101,11 @@ void run_plan(const PlanArgs& a) {
     lang = cam::Language::kGcode;
   else if (!a.format.empty())
     throw Error(ErrorCode::kInvalidArgument, "--format = '" + a.format + "': expected rml or gcode");
+  if (lang != machine.language)
+    throw Error(ErrorCode::kInvalidArgument,
+                "--format = '" + a.format + "': machine '" + machine.name + "' takes " +
+                    (machine.language == cam::Language::kRml1 ? "rml" : "gcode") +
+                    " only (its profile's 'language')");
   o.output_step_mm = lang == cam::Language::kRml1 ? 0.01 : 0.001;
   const cam::Plan plan = cam::plan_toolpath(surface.map, machine, o);
   cam::write_plan(plan, a.out, lang);
@@ -104,7 +124,7 @@ void run_plan(const PlanArgs& a) {
 }
 
 void run_verify(const VerifyArgs& a) {
-  const cam::Surface design = cam::load_surface(lens_json_path(a.against), a.stl_pixel_mm, a.stl_pixel_mm);
+  const cam::Surface design = cam::load_surface(design_path(a.against), a.stl_pixel_mm, a.stl_pixel_mm);
   const cam::Machine machine = cam::load_machine(a.machine);
   cam::VerifyOptions vo;
   vo.gouge_tol_mm = a.gouge_tol_mm;
@@ -159,9 +179,9 @@ void register_cam(CLI::App& app, Globals&) {
 
   static PlanArgs p;
   auto* plan = cam->add_subcommand("plan", "Plan roughing + finishing toolpaths from a surface");
-  plan->add_option("--lens", p.lens, "Lens directory (or its lens.json)");
-  plan->add_option("--stl", p.stl, "Closed STL mesh (its top surface is machined)");
-  plan->add_option("--heightmap", p.heightmap, "EXR height map");
+  reads(plan->add_option("--lens", p.lens, "Lens directory (or its lens.json)"), design_files);
+  reads(plan->add_option("--stl", p.stl, "Closed STL mesh (its top surface is machined)"));
+  reads(plan->add_option("--heightmap", p.heightmap, "EXR height map"));
   plan->add_option("--machine", p.machine, "roland-egx600 | generic-gcode")->capture_default_str();
   plan->add_option("--tool", p.tool, "Finishing tool: vbit:<deg>:<tip mm>[:<dia mm>] | ball:<mm> | flat:<mm>")
       ->capture_default_str();
@@ -170,7 +190,9 @@ void register_cam(CLI::App& app, Globals&) {
   plan->add_option("--stock-mm", p.stock, "Stock block X,Y,Z (mm)")->required();
   plan->add_option("--origin", p.origin, "model | stock-corner | stock-centre")->capture_default_str();
   plan->add_option("--format", p.format, "rml | gcode (default: the machine's language)");
-  plan->add_option("--out", p.out, "Toolpath file to write (its summary goes to <out>.json)")->required();
+  writes(
+      plan->add_option("--out", p.out, "Toolpath file to write (its summary goes to <out>.json)")->required(),
+      {".json"});
   plan->add_option("--raster", p.raster, "Finishing raster direction: x | y | both")->capture_default_str();
   plan->add_flag("--no-cusp-fill", p.no_cusp_fill,
                  "No extra finishing segments where the raster leaves more than the scallop above the "
@@ -199,7 +221,7 @@ void register_cam(CLI::App& app, Globals&) {
   ts->add_option("--kind", ts_kind, "flat | mesa (70-degree walls) | dome")->capture_default_str();
   ts->add_option("--size-mm", ts_size, "Side of the square surface (mm)")->capture_default_str();
   ts->add_option("--pixel-mm", ts_pixel, "Sample spacing (mm)")->capture_default_str();
-  ts->add_option("--out", ts_out, "EXR file to write")->required();
+  writes(ts->add_option("--out", ts_out, "EXR file to write")->required(), {".png"});
   ts->callback([] {
     const HeightMap m = cam::test_surface(ts_kind, ts_size, ts_pixel);
     write_heightmap_exr(ts_out, m);
@@ -212,42 +234,52 @@ void register_cam(CLI::App& app, Globals&) {
   static std::vector<double> cr_window;
   static double cr_pixel = 0.05;
   auto* cr = cam->add_subcommand(
-      "crop", "Write a window of a design (lens.json, .exr, .stl) as an EXR height map: a test piece to cut first");
-  cr->add_option("--from", cr_from, "Design: lens directory or lens.json, .stl or .exr")->required();
+      "crop",
+      "Write a window of a design (lens.json, .exr, .stl) as an EXR height map: a test piece to cut first");
+  reads(cr->add_option("--from", cr_from, "Design: lens directory or lens.json, .stl or .exr")->required(),
+        design_files);
   cr->add_option("--window-mm", cr_window, "x0,y0,x1,y1 in the design's frame (mm)")
       ->required()
       ->delimiter(',')
       ->expected(4);
-  cr->add_option("--stl-pixel-mm", cr_pixel, "Height-map pixel when rasterising an STL or resampling a lens (mm)")
+  cr->add_option("--stl-pixel-mm", cr_pixel,
+                 "Height-map pixel when rasterising an STL or resampling a lens (mm)")
       ->capture_default_str();
-  cr->add_option("--out", cr_out, "EXR file to write")->required();
+  writes(cr->add_option("--out", cr_out, "EXR file to write")->required(), {".png"});
   cr->callback([] {
-    const cam::Surface s = cam::load_surface(lens_json_path(cr_from), cr_pixel, cr_pixel);
+    const cam::Surface s = cam::load_surface(design_path(cr_from), cr_pixel, cr_pixel);
     const HeightMap m = cam::crop_surface(s.map, cr_window[0], cr_window[1], cr_window[2], cr_window[3]);
     write_heightmap_exr(cr_out, m);
     write_heightmap_png(cr_out + ".png", m);
     std::cout << "wrote " << cr_out << " (" << m.nx << " x " << m.ny << " samples, " << m.pixel_mm
               << " mm, x " << m.origin_x_mm << " to " << m.origin_x_mm + m.width_mm() << " mm, y "
-              << m.origin_y_mm << " to " << m.origin_y_mm + m.height_mm() << " mm) and " << cr_out << ".png\n";
+              << m.origin_y_mm << " to " << m.origin_y_mm + m.height_mm() << " mm) and " << cr_out
+              << ".png\n";
   });
 
   static VerifyArgs v;
   auto* ver = cam->add_subcommand(
       "verify", "Simulate a toolpath and check it against the design; exit 1 when a limit is broken");
-  ver->add_option("--toolpath", v.toolpath, "RML-1 or G-code file")->required();
+  reads(ver->add_option("--toolpath", v.toolpath, "RML-1 or G-code file")->required(),
+        [](const std::string& t) {
+          return std::vector<std::string>{t, t + ".json"};
+        });
   ver->add_option("--machine", v.machine, "roland-egx600 | generic-gcode")->capture_default_str();
   ver->add_option("--tool", v.tool,
                   "The tool in the file: vbit:<deg>:<tip mm>[:<dia mm>] | ball:<mm> | flat:<mm>")
       ->required();
   ver->add_option("--rough-tool", v.rough_tool,
                   "The roughing tool, when the file starts with a roughing operation");
-  ver->add_option("--against", v.against, "Design: lens directory or lens.json, .stl or .exr")->required();
+  reads(ver->add_option("--against", v.against, "Design: lens directory or lens.json, .stl or .exr")
+            ->required(),
+        design_files);
   ver->add_option("--gouge-tol-mm", v.gouge_tol_mm, "Largest allowed gouge below the design (mm)")
       ->capture_default_str();
   ver->add_option("--stl-pixel-mm", v.stl_pixel_mm,
                   "Height-map pixel when rasterising an STL or resampling a lens (mm)")
       ->capture_default_str();
-  ver->add_option("--png", v.png, "Shaded picture of the simulated surface (default <toolpath>.verify.png)");
+  writes(ver->add_option("--png", v.png,
+                         "Shaded picture of the simulated surface (default <toolpath>.verify.png)"));
   add_json_flag(ver, v.json);
   ver->callback([] { run_verify(v); });
 }

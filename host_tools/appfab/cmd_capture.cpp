@@ -18,6 +18,7 @@
 #include "appfab/device/program_json.h"
 #include "capture_common.h"
 #include "cli.h"
+#include "outputs.h"
 
 namespace appfab::cli {
 namespace {
@@ -157,15 +158,20 @@ void register_capture(CLI::App& app, Globals&) {
       ->capture_default_str();
   sub->add_option("--sim-speed", a.sim_speed, "sim firmware: device time per real time (> 0)")
       ->capture_default_str();
-  sub->add_option("--camera", a.camera, "Camera: sim | replay:DIR (v4l2:/dev/videoN needs a firmware device)")
+  reads(sub->add_option("--camera", a.camera,
+                        "Camera: sim | replay:DIR (v4l2:/dev/videoN needs a firmware device)"),
+        [](const std::string& v) {
+          return v.rfind("replay:", 0) == 0 ? std::vector<std::string>{v.substr(7)}
+                                            : std::vector<std::string>{};
+        })
       ->capture_default_str();
-  sub->add_option("--program", a.program,
-                  "Capture plan (appfab.capture_plan JSON); default: the standard plan");
-  sub->add_option("--session", a.session, "Session folder")->required();
+  reads(sub->add_option("--program", a.program,
+                        "Capture plan (appfab.capture_plan JSON); default: the standard plan"));
+  writes(sub->add_option("--session", a.session, "Session folder")->required());
   sub->add_option("--kind", a.kind, "sample | calibration (gray target)")
       ->check(CLI::IsMember({"sample", "calibration"}));
-  sub->add_option("--geometry", a.geometry, "Device geometry JSON (default data/device/default.json)");
-  sub->add_option("--sample", a.sample, "Virtual sample (appfab.virtual_sample) seen by --camera sim");
+  reads(sub->add_option("--geometry", a.geometry, "Device geometry JSON (default data/device/default.json)"));
+  reads(sub->add_option("--sample", a.sample, "Virtual sample (appfab.virtual_sample) seen by --camera sim"));
   sub->add_option("--thickness-mm", a.thickness, "Virtual sample thickness in mm, or inf");
   sub->add_option("--seed", a.seed, "Virtual bench seed (noise, LED drift)");
   sub->add_option("--drift", a.drift, "Virtual LED drift amplitude (fraction)");
@@ -183,8 +189,8 @@ struct CalibrateArgs {
 void register_calibrate(CLI::App& app, Globals&) {
   static CalibrateArgs a;
   auto* sub = app.add_subcommand("calibrate", "Gray-target session -> calibration file (eq. 3.5)");
-  sub->add_option("--session", a.session, "Session folder of the gray-target run")->required();
-  sub->add_option("--out", a.out, "Calibration file to write")->required();
+  reads_folder(sub->add_option("--session", a.session, "Session folder of the gray-target run")->required());
+  writes(sub->add_option("--out", a.out, "Calibration file to write")->required());
   sub->add_option("--target-reflectance", a.target,
                   "Reported reflectance of the gray target: one value or one per band")
       ->capture_default_str();

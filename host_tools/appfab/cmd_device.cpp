@@ -15,6 +15,7 @@
 #include "appfab/device/timing_plot.h"
 #include "appfab/io/atomic_file.h"
 #include "cli.h"
+#include "outputs.h"
 
 namespace appfab::cli {
 namespace {
@@ -33,9 +34,11 @@ struct DeviceArgs {
 void add_device_options(CLI::App* sub, DeviceArgs& a) {
   sub->add_option("--device", a.uri, "Device URI: sim, sim:SOCKET, qemu, serial:/dev/ttyX, unix:SOCKET")
       ->capture_default_str();
-  sub->add_option("--image", a.image, "qemu: firmware image to boot (default: the one this build produced)");
+  reads(sub->add_option("--image", a.image,
+                        "qemu: firmware image to boot (default: the one this build produced)"));
   sub->add_option("--sim-speed", a.sim_speed, "sim: simulated device µs per real µs")->capture_default_str();
-  sub->add_option("--sim-trace", a.sim_trace, "sim: write the LED/trigger trace (JSON lines) to this file");
+  writes(sub->add_option("--sim-trace", a.sim_trace,
+                         "sim: write the LED/trigger trace (JSON lines) to this file"));
   sub->add_option("--timeout-ms", a.timeout_ms, "Per-call timeout in ms")->capture_default_str();
   add_json_flag(sub, a.json);
 }
@@ -90,7 +93,7 @@ void register_device(CLI::App& app, Globals& globals) {
   static std::string check_path;
   static bool check_json = false;
   auto* prog = dev->add_subcommand("program", "Validate a program file offline against the device's rules");
-  prog->add_option("--check", check_path, "Program JSON file (appfab.program)")->required();
+  reads(prog->add_option("--check", check_path, "Program JSON file (appfab.program)")->required());
   add_json_flag(prog, check_json);
   prog->callback([] {
     const fw::Program p = device::load_program(check_path);
@@ -116,8 +119,9 @@ void register_device(CLI::App& app, Globals& globals) {
   static std::string dry_program, dry_plot;
   auto* dry = dev->add_subcommand("dry-run", "Upload a program and print the device's exact edge list");
   add_device_options(dry, dry_args);
-  dry->add_option("--program", dry_program, "Program JSON file")->required();
-  dry->add_option("--plot", dry_plot, "Also write the timing diagram (LED lanes, trigger) as SVG here");
+  reads(dry->add_option("--program", dry_program, "Program JSON file")->required());
+  writes(
+      dry->add_option("--plot", dry_plot, "Also write the timing diagram (LED lanes, trigger) as SVG here"));
   dry->callback([] {
     const fw::Program p = device::load_program(dry_program);
     device::Device d = open_device(dry_args);
@@ -153,8 +157,8 @@ void register_device(CLI::App& app, Globals& globals) {
   static int heartbeat_ms = 1000;
   auto* run = dev->add_subcommand("run", "Run a program; write one JSON event per line");
   add_device_options(run, run_args);
-  run->add_option("--program", run_program, "Program JSON file")->required();
-  run->add_option("--events", run_events, "Output: events as JSON lines")->required();
+  reads(run->add_option("--program", run_program, "Program JSON file")->required());
+  writes(run->add_option("--events", run_events, "Output: events as JSON lines")->required());
   run->add_option("--heartbeat-ms", heartbeat_ms, "Device aborts if the host is silent this long (0: off)")
       ->capture_default_str();
   run->callback([&globals] {

@@ -3,6 +3,7 @@
 #include "appfab/io/atomic_file.h"
 #include "appfab/recipe/dilution.h"
 #include "cli.h"
+#include "outputs.h"
 
 namespace appfab::cli {
 namespace {
@@ -15,14 +16,14 @@ void register_dilution(CLI::App& app, Globals&) {
   static std::string text_out;
   static bool json = false;
   static recipe::DilutionOptions options;
-  sub->add_option("--recipes", recipes, "Recipe files (appfab.recipe)")->required()->expected(1, -1);
+  reads(sub->add_option("--recipes", recipes, "Recipe files (appfab.recipe)")->required()->expected(1, -1));
   sub->add_option("--sample-g", options.sample_g, "Cured weight of each final sample, grams")
       ->capture_default_str();
   sub->add_option("--min-weighing-g", options.min_weighing_g, "Smallest weighing, grams")
       ->capture_default_str();
   sub->add_option("--balance-g", options.balance_g, "Balance accuracy, ± grams")->capture_default_str();
-  sub->add_option("--out", out, "Write the plan (appfab.dilution_plan JSON) here");
-  sub->add_option("--text-out", text_out, "Also write the printable step list here");
+  writes(sub->add_option("--out", out, "Write the plan (appfab.dilution_plan JSON) here"));
+  writes(sub->add_option("--text-out", text_out, "Also write the printable step list here"));
   add_json_flag(sub, json);
   sub->callback([] {
     std::vector<recipe::Recipe> rs;
@@ -30,8 +31,10 @@ void register_dilution(CLI::App& app, Globals&) {
     const recipe::DilutionPlan plan = recipe::plan_dilutions(rs, options);
     nlohmann::json doc;
     to_json(doc, plan);
-    if (!out.empty()) write_file_atomic(out, doc.dump(2) + "\n");
-    if (!text_out.empty()) write_file_atomic(text_out, plan.to_text());
+    OutputFiles written;  // both or neither
+    if (!out.empty()) write_file_atomic(written.file(out), doc.dump(2) + "\n");
+    if (!text_out.empty()) write_file_atomic(written.file(text_out), plan.to_text());
+    written.commit();
     if (json)
       print_json(doc);
     else

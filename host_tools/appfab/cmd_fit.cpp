@@ -5,6 +5,7 @@
 #include "appfab/fit/global.h"
 #include "appfab/io/measurement.h"
 #include "cli.h"
+#include "outputs.h"
 
 namespace appfab::cli {
 namespace {
@@ -30,7 +31,7 @@ void register_fit(CLI::App& app, Globals&) {
   auto* material = fit->add_subcommand("material", "Fit albedo and extinction per band to one measurement");
   static std::string measurement_path;
   static bool material_json = false;
-  material->add_option("--measurement", measurement_path, "Measurement file (appfab.measurement)")
+  reads(material->add_option("--measurement", measurement_path, "Measurement file (appfab.measurement)"))
       ->required();
   static double rho_weight = fit::kDefaultRhoWeight;
   auto add_rho_weight = [](CLI::App* sub) {
@@ -64,8 +65,8 @@ void register_fit(CLI::App& app, Globals&) {
   static std::string database_path, out_path;
   static bool pigments_json = false;
   static fit::PigmentFitOptions options;
-  pigments->add_option("--database", database_path, "Database file (appfab.database)")->required();
-  pigments->add_option("--out", out_path, "Write the pigment set (appfab.pigments) here")->required();
+  reads(pigments->add_option("--database", database_path, "Database file (appfab.database)")->required());
+  writes(pigments->add_option("--out", out_path, "Write the pigment set (appfab.pigments) here")->required());
   pigments->add_option("--threads", options.threads, "Threads (bands and samples in parallel)")
       ->capture_default_str();
   add_rho_weight(pigments);

@@ -13,6 +13,7 @@
 #include "appfab/lens/example.h"
 #include "appfab/mesh/solid.h"
 #include "cli.h"
+#include "outputs.h"
 
 namespace appfab::cli {
 namespace {
@@ -40,8 +41,10 @@ void run_design(LensArgs& a) {
   a.setup.validate();
   a.design.validate();
   const ImageF source = load_gray(a.source), target = load_gray(a.target);
-  std::filesystem::create_directories(a.out);
-  const std::filesystem::path dir(a.out);
+  // The result folder is built beside --out and renamed into place once complete (outputs.h): a
+  // failed or killed run leaves no lens.json without its report.json.
+  StagedFolder result(a.out, "--out", "lens.json");
+  const std::filesystem::path dir(result.path());
 
   lens::DesignResult r = lens::design_lens(a.setup, source, target, a.design);
 
@@ -115,7 +118,7 @@ void run_design(LensArgs& a) {
                 {"stl_offset_mm", kStlMarginMm}};
     r.seconds["mesh"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - tm).count();
   }
-  lens::write_lens_files(a.out, a.setup, r.chosen, surf, &r);
+  lens::write_lens_files(dir.string(), a.setup, r.chosen, surf, &r);
   write_heightmap_png((dir / "heightmap.png").string(), surf.to_heightmap());
   write_png((dir / "view.png").string(), r.view);
   write_png((dir / "target.png").string(), r.match.target);
@@ -159,6 +162,7 @@ void run_design(LensArgs& a) {
       {"seed", a.seed}};
   if (!mesh_doc.is_null()) report["mesh"] = mesh_doc;
   write_file_atomic((dir / "report.json").string(), report.dump(2) + "\n");
+  result.commit();
   if (a.json) {
     print_json(report);
   } else {
@@ -171,6 +175,7 @@ void run_design(LensArgs& a) {
 }
 
 void run_simulate(LensArgs& a) {
+  require_complete_lens(a.lens);
   const lens::LensFile lf = lens::read_lens_json(a.lens);
   const ImageF source = load_gray(a.source);
   ImageF target;
@@ -245,9 +250,9 @@ void register_lens(CLI::App& app, Globals&) {
 
   auto* design =
       lens_cmd->add_subcommand("design", "Design a source-optimised lens from a source/target pair");
-  design->add_option("--source", a.source, "Source image (PNG)")->required()->check(CLI::ExistingFile);
-  design->add_option("--target", a.target, "Target image (PNG)")->required()->check(CLI::ExistingFile);
-  design->add_option("--out", a.out, "Output folder")->required();
+  reads(design->add_option("--source", a.source, "Source image (PNG)")->required()->check(CLI::ExistingFile));
+  reads(design->add_option("--target", a.target, "Target image (PNG)")->required()->check(CLI::ExistingFile));
+  writes_folder(design->add_option("--out", a.out, "Output folder (replaced as a whole)")->required());
   add_setup_options(design, a);
   design->add_option("--seed", a.seed, "Annealing seed")->capture_default_str();
   design->add_option("--tile-px", a.design.matching.tile_px, "Matching tile pixels p (0: automatic)");
@@ -269,10 +274,14 @@ void register_lens(CLI::App& app, Globals&) {
   design->callback([] { run_design(a); });
 
   auto* sim = lens_cmd->add_subcommand("simulate", "Simulate the view through a designed lens");
-  sim->add_option("--lens", a.lens, "lens.json")->required()->check(CLI::ExistingFile);
-  sim->add_option("--source", a.source, "Source image (PNG)")->required()->check(CLI::ExistingFile);
-  sim->add_option("--out", a.view_out, "View image to write (PNG)")->required();
-  sim->add_option("--target", a.target, "Target image: report PSNR and SSIM against it")
+  reads(
+      sim->add_option("--lens", a.lens, "lens.json")->required()->check(CLI::ExistingFile),
+      [](const std::string& v) {
+        return std::vector<std::string>{v, (std::filesystem::path(v).parent_path() / "report.json").string()};
+      });
+  reads(sim->add_option("--source", a.source, "Source image (PNG)")->required()->check(CLI::ExistingFile));
+  writes(sim->add_option("--out", a.view_out, "View image to write (PNG)")->required());
+  reads(sim->add_option("--target", a.target, "Target image: report PSNR and SSIM against it"))
       ->check(CLI::ExistingFile);
   sim->add_option("--width", a.width, "View width (px); default: the target's, or 8 N");
   sim->add_option("--height", a.height, "View height (px)");
@@ -286,7 +295,7 @@ void register_lens(CLI::App& app, Globals&) {
   sim->callback([] { run_simulate(a); });
 
   auto* ex = lens_cmd->add_subcommand("example", "Write the procedural example pair (random circles, panda)");
-  ex->add_option("--out", a.out, "Output folder")->required();
+  writes(ex->add_option("--out", a.out, "Output folder")->required(), {"/circles.png", "/panda.png"});
   ex->add_option("--size", a.example_size, "Image size (px)")->capture_default_str();
   ex->add_option("--seed", a.seed, "Circle seed")->capture_default_str();
   ex->callback([] { run_example(a); });

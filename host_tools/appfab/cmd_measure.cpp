@@ -11,6 +11,7 @@
 #include "appfab/core/error.h"
 #include "capture_common.h"
 #include "cli.h"
+#include "outputs.h"
 
 namespace appfab::cli {
 namespace {
@@ -72,6 +73,17 @@ void print_human(const nlohmann::json& doc, const std::vector<std::string>& writ
   std::cout.flush();
 }
 
+// The files `measure --out M.json` writes beside M.json (calibration/pipeline.cpp export_measurement).
+std::vector<std::string> measurement_files(const std::string& out) {
+  const std::filesystem::path p(out);
+  const std::string base = (p.parent_path() / p.stem()).string();
+  std::vector<std::string> files = {base + ".exr", base + ".csv"};
+  for (int b = 0; b < 16; ++b)
+    for (const char* kind : {".reflectance.png", ".profile.png"})
+      files.push_back(base + ".b" + std::to_string(b) + kind);
+  return files;
+}
+
 void run_measure(const MeasureArgs& a) {
   if (a.thickness.empty()) throw Error(ErrorCode::kInvalidArgument, "--thickness-mm is required");
   calibration::MeasureOptions mo;
@@ -79,8 +91,9 @@ void run_measure(const MeasureArgs& a) {
   mo.eta = a.eta;
   mo.use_patches = !a.ignore_patches;
   mo.fit.override_mm = parse_fit_range(a.fit_range);
+  OutputFiles created;  // folders this run creates go again should it fail
   const auto parent = std::filesystem::path(a.out).parent_path();
-  if (!parent.empty()) std::filesystem::create_directories(parent);
+  if (!parent.empty()) created.folder(parent.string());
   if (a.is_virtual) {
     if (a.sample.empty()) throw Error(ErrorCode::kInvalidArgument, "--virtual needs --sample S.json");
     const auto sample = calibration::read_virtual_sample(a.sample);
@@ -94,9 +107,10 @@ void run_measure(const MeasureArgs& a) {
     vo.noise = !a.no_noise;
     vo.sim_speed = a.sim_speed;
     vo.measure = mo;
-    std::filesystem::create_directories(vo.work_dir);
+    created.folder(vo.work_dir);
     const auto run = calibration::run_virtual_instrument(sample, vo);
     const auto written = calibration::export_measurement(a.out, run.result);
+    created.commit();
     nlohmann::json doc = summary(run.result);
     for (std::size_t b = 0; b < run.rendered_rho.size(); ++b) {
       const auto& bm = run.result.measurement.bands[b];
@@ -136,6 +150,7 @@ void run_measure(const MeasureArgs& a) {
                   .value("sample", std::filesystem::path(a.out).stem().string());
   const auto res = calibration::measure_session(session, cal, mo);
   const auto written = calibration::export_measurement(a.out, res);
+  created.commit();
   nlohmann::json doc = summary(res);
   doc["written"] = written;
   if (a.json) {
@@ -150,17 +165,19 @@ void register_measure(CLI::App& app, Globals&) {
   auto* sub = app.add_subcommand("measure",
                                  "Session + calibration -> measurement (M.json, M.exr, M.csv, previews); "
                                  "--virtual runs the virtual instrument");
-  sub->add_option("--session", a.session, "Session folder of the sample run");
-  sub->add_option("--calibration", a.calibration, "Calibration file (appfab calibrate)");
+  reads_folder(sub->add_option("--session", a.session, "Session folder of the sample run"));
+  reads(sub->add_option("--calibration", a.calibration, "Calibration file (appfab calibrate)"));
   sub->add_option("--thickness-mm", a.thickness, "Sample thickness in mm, or inf");
   sub->add_option("--eta", a.eta, "Relative refractive index of the sample")->capture_default_str();
-  sub->add_option("--out", a.out, "Measurement file to write (M.json)")->required();
+  writes(sub->add_option("--out", a.out, "Measurement file to write (M.json)")->required(),
+         measurement_files);
   sub->add_flag("--virtual", a.is_virtual,
                 "Run the virtual instrument (sim firmware + virtual camera + calibration run)");
-  sub->add_option("--sample", a.sample, "Virtual sample (appfab.virtual_sample JSON) for --virtual");
-  sub->add_option("--work-dir", a.work_dir, "Where --virtual keeps its sessions (default: <out>.sessions)");
-  sub->add_option("--geometry", a.geometry,
-                  "Device geometry JSON for --virtual (default data/device/default.json)");
+  reads(sub->add_option("--sample", a.sample, "Virtual sample (appfab.virtual_sample JSON) for --virtual"));
+  writes(sub->add_option("--work-dir", a.work_dir,
+                         "Where --virtual keeps its sessions (default: <out>.sessions)"));
+  reads(sub->add_option("--geometry", a.geometry,
+                        "Device geometry JSON for --virtual (default data/device/default.json)"));
   sub->add_option("--seed", a.seed, "Seed of the virtual bench (noise, LED drift)");
   sub->add_option("--drift", a.drift, "LED drift amplitude between virtual runs (fraction)")
       ->capture_default_str();

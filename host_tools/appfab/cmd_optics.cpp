@@ -17,6 +17,7 @@
 #include "appfab/optics/rte_slab.h"
 #include "appfab/optics/validation.h"
 #include "cli.h"
+#include "outputs.h"
 
 namespace appfab::cli {
 namespace {
@@ -128,7 +129,7 @@ void register_optics(CLI::App& app, Globals&) {
     sub->add_option("--albedo", albedo, "Reduced albedo in [0, 1)")->required();
     sub->add_option("--optical-thickness", thickness, "Reduced sigma_t d, or 'inf'")->required();
     sub->add_option("--eta", eta, "Relative index (1.41 uses the built-in table)");
-    sub->add_option("--table", table_path, "A table file from 'appfab optics table build'");
+    reads(sub->add_option("--table", table_path, "A table file from 'appfab optics table build'"));
     sub->add_flag("--exact", exact, "Also solve the transport problem directly (rho_exact)");
     add_json_flag(sub, json);
     sub->callback([] {
@@ -176,7 +177,8 @@ void register_optics(CLI::App& app, Globals&) {
     sub->add_option("--thickness-mm", thickness, "Slab thickness in mm, or 'inf'");
     sub->add_option("--eta", eta, "Relative index");
     sub->add_option("--r-mm", radii, "Comma-separated radii in mm")->required();
-    sub->add_option("--plot", plot_path, "Also write an SVG plot of R(r) from 0.1 mm to the largest radius");
+    writes(sub->add_option("--plot", plot_path,
+                           "Also write an SVG plot of R(r) from 0.1 mm to the largest radius"));
     add_json_flag(sub, json);
     sub->callback([] {
       const std::vector<double> r = parse_list(radii, "r-mm");
@@ -224,7 +226,7 @@ void register_optics(CLI::App& app, Globals&) {
     static optics::RhoTableSpec spec;
     static std::string out;
     sub->add_option("--eta", spec.eta, "Relative index of the slab (in air)");
-    sub->add_option("--out", out, "Output file (written atomically)")->required();
+    writes(sub->add_option("--out", out, "Output file (written atomically)")->required());
     sub->add_option("--quadrature-points", spec.quadrature_points, "Gauss points per angular panel");
     sub->add_option("--u-step", spec.u_step, "Node spacing in log10(1 - albedo)");
     sub->add_option("--v-step", spec.v_step, "Node spacing in log10(optical thickness)");
@@ -245,14 +247,17 @@ void register_optics(CLI::App& app, Globals&) {
     static std::string out = "docs/optics";
     static std::uint64_t photons = 2000000;
     static bool json = false;
-    sub->add_option("--out", out, "Output folder for the SVG plots and validation.json");
+    writes(sub->add_option("--out", out, "Output folder for the SVG plots and validation.json"));
     sub->add_option("--photons", photons, "Photons per Monte Carlo profile");
     add_json_flag(sub, json);
     sub->callback([] {
       optics::ValidationOptions o;
       o.out_dir = out;
       o.photons = photons;
+      OutputFiles written;  // a folder this run creates goes again should it fail
+      written.folder(out);
       const nlohmann::json doc = optics::run_validation(o);
+      written.commit();
       if (json) {
         print_json(doc);
       } else {

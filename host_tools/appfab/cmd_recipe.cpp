@@ -8,6 +8,7 @@
 #include "appfab/io/measurement.h"
 #include "appfab/recipe/recipe.h"
 #include "cli.h"
+#include "outputs.h"
 
 namespace appfab::cli {
 namespace {
@@ -41,11 +42,11 @@ void register_recipe(CLI::App& app, Globals&) {
   static bool local = false, json = false;
   static fit::MixtureOptions mixture;
   static fit::LocalOptions local_options;
-  sub->add_option("--pigments", pigments_path, "Pigment set (appfab.pigments)");
-  sub->add_option("--target", target_path, "Target measurement (appfab.measurement)");
+  reads(sub->add_option("--pigments", pigments_path, "Pigment set (appfab.pigments)"));
+  reads(sub->add_option("--target", target_path, "Target measurement (appfab.measurement)"));
   sub->add_flag("--local", local, "Local pigment parameters (spec §3.6); needs --database");
-  sub->add_option("--database", database_path, "Database (appfab.database) for --local");
-  sub->add_option("--out", out_path, "Write the recipe (appfab.recipe) here");
+  reads(sub->add_option("--database", database_path, "Database (appfab.database) for --local"));
+  writes(sub->add_option("--out", out_path, "Write the recipe (appfab.recipe) here"));
   sub->add_option("--max-fraction", mixture.max_fraction, "Largest fraction of any pigment")
       ->capture_default_str();
   sub->add_option("--k-reg", local_options.k_reg, "Local regulariser k_reg (§3.6)")->capture_default_str();
@@ -60,11 +61,11 @@ void register_recipe(CLI::App& app, Globals&) {
   static std::string p_pigments, p_recipe, p_out;
   static double p_thickness = 0, p_rmax = 12.0;
   static bool p_json = false;
-  pred->add_option("--pigments", p_pigments, "Pigment set (appfab.pigments)")->required();
-  pred->add_option("--recipe", p_recipe, "Recipe (appfab.recipe)")->required();
+  reads(pred->add_option("--pigments", p_pigments, "Pigment set (appfab.pigments)")->required());
+  reads(pred->add_option("--recipe", p_recipe, "Recipe (appfab.recipe)")->required());
   pred->add_option("--thickness-mm", p_thickness, "Sample thickness, mm (0 = the recipe's)");
   pred->add_option("--r-max-mm", p_rmax, "Profile up to this radius, mm")->capture_default_str();
-  pred->add_option("--out", p_out, "Write the predicted measurement (appfab.measurement) here");
+  writes(pred->add_option("--out", p_out, "Write the predicted measurement (appfab.measurement) here"));
   add_json_flag(pred, p_json);
   pred->callback([] {
     const fit::PigmentSet s = fit::read_pigments(p_pigments);

@@ -7,6 +7,7 @@
 #include "appfab/core/progress.h"
 #include "appfab/core/version.h"
 #include "cli.h"
+#include "outputs.h"
 
 namespace appfab::cli {
 namespace {
@@ -51,6 +52,8 @@ int main(int argc, char** argv) {
 
   app.parse_complete_callback([&] {
     if (globals.quiet) Progress::set_global_enabled(false);
+    // Before any command runs: no output may replace one of its inputs (outputs.h).
+    cli::check_outputs_spare_inputs(app);
   });
   try {
     app.parse(argc, argv);
