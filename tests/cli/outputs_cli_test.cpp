@@ -228,7 +228,8 @@ TEST(Leftovers, FailedCamPlanLeavesNoSummary) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   fs::create_directories(dir / "job.rml");  // the toolpath cannot be written over a folder
   r = run_command({bin_path("appfab"), "-q", "cam", "plan", "--heightmap", dir / "m.exr", "--tool", "ball:1",
-                   "--stock-mm", "10,10,5", "--out", dir / "job.rml"});
+                   "--reach-tol-mm", "5", "--stock-mm", "10,10,5", "--out", dir / "job.rml"});
+  EXPECT_NE(r.err.find("job.rml"), std::string::npos) << r.err;  // it failed writing, not planning
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_FALSE(fs::exists(dir / "job.rml.json")) << "a summary for a toolpath that does not exist";
 }
