@@ -1,0 +1,6 @@
+N10 G0 X0 Y0 Z5 ; comment
+N20 M3 S8000 (spindle)
+N30 G1 Z-1 F100
+N40 G1 X10
+N50 M5
+N60 M30
