@@ -24,3 +24,9 @@ add_dependencies(lens_cli_tests appfab)
 
 appfab_add_test(capture_cli_tests SOURCES capture_cli/capture_cli_test.cpp LIBS appfab_test_support nlohmann_json::nlohmann_json)
 add_dependencies(capture_cli_tests appfab appfab_fw_sim)
+
+# Hostile numbers per command family (exit codes, messages naming the option; docs/conventions.md).
+appfab_add_test(bad_numbers_cli_tests SOURCES cli/bad_numbers_cli_test.cpp
+  LIBS appfab_test_support nlohmann_json::nlohmann_json)
+add_dependencies(bad_numbers_cli_tests appfab)
+target_compile_definitions(bad_numbers_cli_tests PRIVATE APPFAB_TEST_DATA_DIR="${APPFAB_DATA_DIR}")

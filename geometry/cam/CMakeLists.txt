@@ -30,3 +30,8 @@ if(TARGET cam_tests AND TARGET appfab_lens)
   target_sources(cam_tests PRIVATE tests/lens_cam_test.cpp)
   target_link_libraries(cam_tests PRIVATE appfab::lens)
 endif()
+
+# The planner's work limits (steps the machine can make, toolpoint bounds).
+if(TARGET cam_tests)
+  target_sources(cam_tests PRIVATE tests/work_limits_test.cpp)
+endif()

@@ -37,6 +37,14 @@ double number(const std::string& spec, const std::string& field, const std::stri
   return v;
 }
 
+// A length as the user would write it (6 significant digits), not std::to_string's 309 digits of 1e308.
+std::string mm(double v) {
+  std::ostringstream o;
+  o.precision(6);
+  o << v;
+  return o.str();
+}
+
 nlohmann::json tool_defaults(const std::string& kind) {
   const std::string path = data_path("cam/tools.json");
   std::ifstream in(path);
@@ -57,7 +65,8 @@ nlohmann::json tool_defaults(const std::string& kind) {
 }  // namespace
 
 Profile Tool::profile() const {
-  return {kind, radius_mm(), 0.5 * tip_flat_mm, std::tan(0.5 * included_angle_deg * std::numbers::pi / 180.0)};
+  return {kind, radius_mm(), 0.5 * tip_flat_mm,
+          std::tan(0.5 * included_angle_deg * std::numbers::pi / 180.0)};
 }
 
 double Profile::operator()(double r_mm) const {
@@ -75,7 +84,7 @@ double Tool::profile_mm(double r_mm) const { return profile()(r_mm); }
 double Tool::scallop_height_mm(double stepover_mm) const {
   require(stepover_mm > 0, "stepover_mm", stepover_mm, "must be > 0");
   require(stepover_mm < diameter_mm, "stepover_mm", stepover_mm,
-          "must be smaller than the tool's cutting diameter " + std::to_string(diameter_mm) + " mm");
+          "must be smaller than the tool's cutting diameter " + mm(diameter_mm) + " mm");
   // The cusp between two passes a step-over s apart on a flat surface sits at s/2 from both axes:
   // its height is the tool profile there.
   return profile_mm(0.5 * stepover_mm);
@@ -111,6 +120,9 @@ std::string Tool::describe() const {
 
 void Tool::validate() const {
   require(std::isfinite(diameter_mm) && diameter_mm > 0, "tool diameter_mm", diameter_mm, "must be > 0");
+  require(diameter_mm <= kMaxToolDiameterMm, "tool diameter_mm", diameter_mm,
+          "must be at most " + mm(kMaxToolDiameterMm) +
+              " mm (no 3-axis mill appfab writes for holds a wider tool)");
   require(feed_mm_per_s > 0, "tool feed_mm_per_s", feed_mm_per_s, "must be > 0");
   require(plunge_mm_per_s > 0, "tool plunge_mm_per_s", plunge_mm_per_s, "must be > 0");
   require(spindle_rpm > 0, "tool spindle_rpm", spindle_rpm, "must be > 0");
@@ -119,7 +131,7 @@ void Tool::validate() const {
             "must be in (0, 180)");
     require(tip_flat_mm >= 0, "tool tip_flat_mm", tip_flat_mm, "must be >= 0");
     require(tip_flat_mm < diameter_mm, "tool tip_flat_mm", tip_flat_mm,
-            "must be smaller than the cutting diameter " + std::to_string(diameter_mm) + " mm");
+            "must be smaller than the cutting diameter " + mm(diameter_mm) + " mm");
   }
 }
 

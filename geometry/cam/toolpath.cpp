@@ -38,26 +38,39 @@ Raster parse_raster(const std::string& s) {
   throw Error(ErrorCode::kInvalidArgument, "raster = '" + s + "': expected x, y or both");
 }
 
+namespace {
+std::string mm(double v) {  // 6 significant digits, as a user writes a length
+  std::ostringstream o;
+  o.precision(6);
+  o << v;
+  return o.str();
+}
+}  // namespace
+
 void PlanOptions::validate() const {
   tool.validate();
   require(stepover_mm > 0, "stepover_mm", stepover_mm, "must be > 0");
   require(stepover_mm < tool.diameter_mm, "stepover_mm", stepover_mm,
-          "must be smaller than the finishing tool's cutting diameter " + std::to_string(tool.diameter_mm) +
-              " mm");
+          "must be smaller than the finishing tool's cutting diameter " + mm(tool.diameter_mm) + " mm");
   require(chord_tol_mm >= 0, "chord_tol_mm", chord_tol_mm, "must be >= 0");
   require(reach_tol_mm > 0, "reach_tol_mm", reach_tol_mm, "must be > 0");
   require(output_step_mm > 0 && output_step_mm <= 0.1, "output_step_mm", output_step_mm,
           "must be in (0, 0.1]");
-  require(stock.x_mm > 0, "stock x_mm", stock.x_mm, "must be > 0");
-  require(stock.y_mm > 0, "stock y_mm", stock.y_mm, "must be > 0");
-  require(stock.z_mm > 0, "stock z_mm", stock.z_mm, "must be > 0");
-  require(stock.clamp_margin_mm >= 0, "clamp_margin_mm", stock.clamp_margin_mm, "must be >= 0");
-  require(stock.safe_clearance_mm > 0, "safe_clearance_mm", stock.safe_clearance_mm, "must be > 0");
+  require(stock.x_mm > 0 && std::isfinite(stock.x_mm), "stock x_mm", stock.x_mm, "must be > 0");
+  require(stock.y_mm > 0 && std::isfinite(stock.y_mm), "stock y_mm", stock.y_mm, "must be > 0");
+  require(stock.z_mm > 0 && std::isfinite(stock.z_mm), "stock z_mm", stock.z_mm, "must be > 0");
+  require(stock.clamp_margin_mm >= 0 && std::isfinite(stock.clamp_margin_mm), "clamp_margin_mm",
+          stock.clamp_margin_mm, "must be >= 0");
+  require(stock.safe_clearance_mm > 0 && std::isfinite(stock.safe_clearance_mm), "safe_clearance_mm",
+          stock.safe_clearance_mm, "must be > 0");
+  require(std::isfinite(allowance_mm), "allowance_mm", allowance_mm, "must be finite");
+  require(std::isfinite(chord_tol_mm) && std::isfinite(reach_tol_mm) && std::isfinite(max_dip_mm),
+          "chord_tol_mm, reach_tol_mm and max_dip_mm must be finite");
   if (rough) {
     rough_tool.validate();
-    require(rough_tool.kind == ToolKind::kFlat, "rough tool", 0,
-            "must be a flat end mill (flat:<diameter mm>)");
-    require(stepdown_mm > 0, "stepdown_mm", stepdown_mm, "must be > 0");
+    require(rough_tool.kind == ToolKind::kFlat,
+            "rough tool '" + rough_tool.spec() + "': must be a flat end mill (flat:<diameter mm>)");
+    require(stepdown_mm > 0 && std::isfinite(stepdown_mm), "stepdown_mm", stepdown_mm, "must be > 0");
     require(allowance_mm >= 0, "allowance_mm", allowance_mm, "must be >= 0");
     require(rough_stepover_mm >= 0 && rough_stepover_mm < rough_tool.diameter_mm, "rough_stepover_mm",
             rough_stepover_mm, "must be in [0, rough tool diameter)");
@@ -125,11 +138,35 @@ std::pair<int, int> sample_span(double lo, double hi, double origin, double p) {
 }
 
 std::vector<double> line_positions(double lo, double hi, double step) {
+  // The count in double: an int of (hi - lo) / step overflowed for a tiny step and left no line.
+  const double span = (hi - lo) / step;
+  if (!(step > 0) || !std::isfinite(span) || span > kMaxLinesPerPass)
+    throw Error(ErrorCode::kInvalidArgument, "lines every " + mm(step) + " mm across " + mm(hi - lo) +
+                                                 " mm: more than " + mm(kMaxLinesPerPass) +
+                                                 " lines (use a larger step)");
+  const long n = std::max(0L, static_cast<long>(std::floor(span + 1e-9)));
   std::vector<double> v;
-  const int n = static_cast<int>(std::floor((hi - lo) / step + 1e-9));
-  for (int k = 0; k <= n; ++k) v.push_back(lo + k * step);
+  v.reserve(static_cast<std::size_t>(n) + 2);
+  for (long k = 0; k <= n; ++k) v.push_back(lo + static_cast<double>(k) * step);
   if (hi - v.back() > 1e-9) v.push_back(hi);
   return v;
+}
+
+void require_machine_step(double step_mm, double resolution_mm, const std::string& name,
+                          const std::string& step_name, const std::string& what) {
+  require(step_mm >= resolution_mm * (1 - 1e-9), name, step_mm,
+          what + " is below " + step_name + " of " + mm(resolution_mm) +
+              " mm: the machine cannot place two " + (name == "stepdown_mm" ? "layers" : "lines") +
+              " closer than that");
+}
+
+void require_toolpoints(double estimate, const std::string& name, double value, const std::string& what) {
+  if (estimate <= kMaxPlanToolpoints) return;
+  std::ostringstream o;
+  o.precision(3);
+  o << what << " needs about " << estimate << " toolpoints, more than the planner's limit of "
+    << kMaxPlanToolpoints << " (docs/conventions.md, Work limits); make it larger";
+  require(false, name, value, o.str());
 }
 
 // Largest amount by which the chords of `kept` pass below the exact points `all` (a gouge of the
@@ -465,7 +502,8 @@ double cut_cusp_fills(CuspEstimate& cusps, const DropCutter& dc, const Snap& sna
       if (flip) std::reverse(pts.begin(), pts.end());
       ++sm.cusp_fill_segments;
       const bool link = have && best_d <= kLinkMm;
-      if (link) gouge = std::max(gouge, cut_link(dc, snap, b.last(), pts.front(), opt.chord_tol_mm, b, sm, guard));
+      if (link)
+        gouge = std::max(gouge, cut_link(dc, snap, b.last(), pts.front(), opt.chord_tol_mm, b, sm, guard));
       sm.points_before_simplify += static_cast<long>(pts.size());
       const auto kept = simplify(pts, opt.chord_tol_mm);
       gouge = std::max(gouge, chord_gouge(pts, kept));
@@ -491,6 +529,22 @@ using namespace detail;
 Plan plan_toolpath(const HeightMap& design_in, const Machine& machine, const PlanOptions& opt) {
   design_in.validate();
   opt.validate();
+  // Steps the machine can make: no two lines or layers closer than its coordinate step (and the
+  // output's, when the file's language is coarser than the machine).
+  const double resolution_mm = std::max(machine.coordinate_step_mm, opt.output_step_mm);
+  const std::string step_name = machine.coordinate_step_mm >= opt.output_step_mm
+                                    ? machine.name + "'s coordinate step"
+                                    : "the output's coordinate step";
+  require_machine_step(opt.stepover_mm, resolution_mm, "stepover_mm", step_name, "the finishing step-over");
+  if (opt.rough) {
+    const double rough_step =
+        opt.rough_stepover_mm > 0 ? opt.rough_stepover_mm : 0.4 * opt.rough_tool.diameter_mm;
+    require_machine_step(rough_step, resolution_mm, "rough_stepover_mm", step_name,
+                         opt.rough_stepover_mm > 0
+                             ? "the roughing step-over"
+                             : "the roughing step-over (40 % of rough tool " + opt.rough_tool.spec() + ")");
+    require_machine_step(opt.stepdown_mm, resolution_mm, "stepdown_mm", step_name, "the roughing step-down");
+  }
   // Between samples a tool sinks below the sampled level by its profile at the nearest sample (up
   // to p / sqrt(2) away): a map too coarse for the tool is resampled (the triangulated surface
   // through its samples) until that is at most max_dip_mm.
@@ -498,6 +552,17 @@ Plan plan_toolpath(const HeightMap& design_in, const Machine& machine, const Pla
   {
     int n = 1;
     while (opt.tool.profile_mm(design_in.pixel_mm / n / std::sqrt(2.0)) > opt.max_dip_mm && n < 64) ++n;
+    // The finishing raster's size before any of it is computed: lines across, toolpoints along
+    // (every planning pixel / ceil(pixel / 0.01 mm)), in each raster direction.
+    const double pp = design_in.pixel_mm / n;
+    const double along_step = pp / std::max(1.0, std::ceil(pp / 0.01 - 1e-9));
+    const double w = design_in.width_mm() + opt.tool.diameter_mm,
+                 h = design_in.height_mm() + opt.tool.diameter_mm;
+    double points = 0;
+    if (opt.raster != Raster::kY) points += (h / opt.stepover_mm + 2) * (w / along_step + 1);
+    if (opt.raster != Raster::kX) points += (w / opt.stepover_mm + 2) * (h / along_step + 1);
+    require_toolpoints(points, "stepover_mm", opt.stepover_mm,
+                       "the finishing raster over " + mm(w) + " x " + mm(h) + " mm at this step-over");
     if (n > 1 && design_in.nx >= 2 && design_in.ny >= 2) design = refine_triangulated(design_in, n);
   }
   const auto [zmin_f, zmax_f] = design.z_range();
@@ -569,6 +634,22 @@ Plan plan_toolpath(const HeightMap& design_in, const Machine& machine, const Pla
                       fmt(depth) + " mm deep" +
                       (opt.rough ? " (step-down + allowance); use a smaller step-down"
                                  : "; rough first (--rough-tool flat:<mm>)"));
+  }
+
+  if (opt.rough) {
+    // The roughing's size before any of it is computed: layers x rows x toolpoints per row (about
+    // one per map pixel), over the region the roughing clears (as below, without the clamp band).
+    const double Rr = opt.rough_tool.radius_mm();
+    const double ext = std::max({Rr, 2 * tool.radius_mm() - Rr + p, Rr + opt.allowance_mm + p});
+    const double rough_step =
+        opt.rough_stepover_mm > 0 ? opt.rough_stepover_mm : 0.4 * opt.rough_tool.diameter_mm;
+    const double layers = std::ceil(std::max(0.0, z_top - zmin - opt.allowance_mm) / opt.stepdown_mm);
+    const double rows = std::min(opt.stock.y_mm, design.height_mm() + 2 * ext) / rough_step + 2;
+    const double per_row =
+        std::min(opt.stock.x_mm, design.width_mm() + 2 * ext) / std::max(p, opt.output_step_mm) + 1;
+    require_toolpoints(layers * rows * per_row, "stepdown_mm", opt.stepdown_mm,
+                       "the roughing (" + mm(layers) + " layers of " + mm(std::floor(rows)) +
+                           " rows at this step-down and the rough tool's step-over)");
   }
 
   Plan plan;
@@ -664,7 +745,8 @@ Plan plan_toolpath(const HeightMap& design_in, const Machine& machine, const Pla
       b.retract();
     }
     if (opt.cusp_fill)
-      gouge = std::max(gouge, cut_cusp_fills(cusps, finish_dc, snap, dirs.back(), reg, opt, b, plan.summary, guard));
+      gouge = std::max(gouge,
+                       cut_cusp_fills(cusps, finish_dc, snap, dirs.back(), reg, opt, b, plan.summary, guard));
     plan.summary.max_gouge_mm = gouge;
     plan.operations.push_back(std::move(op));
   }

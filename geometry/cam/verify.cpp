@@ -440,8 +440,8 @@ double lowest_tip_within(double r, double ax, double ay, double az, double bx, d
 }
 
 struct SweepResult {
-  double depth_mm = 0;  // deepest cut
-  double rub_mm = 0;    // deepest material met above the cutting length (the shank's part)
+  double depth_mm = 0;                // deepest cut
+  double rub_mm = 0;                  // deepest material met above the cutting length (the shank's part)
   double rub_x_mm = 0, rub_y_mm = 0;  // where (the design's frame)
 };
 
@@ -655,9 +655,20 @@ HeightMap reachable_surface(const HeightMap& design, const VerifierTool& tool) {
   return env;
 }
 
+void VerifyOptions::validate() const {
+  require(std::isfinite(gouge_tol_mm) && gouge_tol_mm >= 0, "gouge_tol_mm", gouge_tol_mm,
+          "must be a finite number >= 0");
+  require(std::isfinite(rapid_tol_mm) && rapid_tol_mm >= 0, "rapid_tol_mm", rapid_tol_mm,
+          "must be a finite number >= 0");
+  require(std::isfinite(unreached_tol_mm) && unreached_tol_mm >= 0, "unreached_tol_mm", unreached_tol_mm,
+          "must be a finite number >= 0");
+  require(max_violations_listed >= 0, "max_violations_listed", max_violations_listed, "must be >= 0");
+}
+
 VerifyReport verify_toolpath(const std::string& path, const Machine& machine,
                              const std::vector<std::string>& tool_specs, const HeightMap& design,
                              const VerifyOptions& opt) {
+  opt.validate();
   design.validate();
   if (tool_specs.empty()) throw Error(ErrorCode::kInvalidArgument, "verify: no tool given");
   std::vector<VerifierTool> tools;

@@ -35,8 +35,8 @@ void ellipse(ImageF& img, float value, double cx, double cy, double rx, double r
 }  // namespace
 
 ImageF random_circles(int size, int count, std::uint64_t seed) {
-  require(size >= 8, "example size", size, "must be >= 8");
-  require(count >= 0, "circle count", count, "must be >= 0");
+  require(size >= 8 && size <= kMaxExampleSizePx, "example size", size, "must be in [8, 8192] pixels");
+  require(count >= 0 && count <= 4 * kMaxExampleSizePx, "circle count", count, "must be in [0, 32768]");
   ImageF img(size, size, 1, 0.5f);
   std::mt19937_64 rng(seed);
   auto u = [&]() { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
@@ -49,7 +49,7 @@ ImageF random_circles(int size, int count, std::uint64_t seed) {
 }
 
 ImageF picture(int size) {
-  require(size >= 8, "example size", size, "must be >= 8");
+  require(size >= 8 && size <= kMaxExampleSizePx, "example size", size, "must be in [8, 8192] pixels");
   const double s = size;
   ImageF img(size, size, 1, 0.85f);
   ellipse(img, 0.1f, 0.25 * s, 0.22 * s, 0.13 * s, 0.13 * s);  // ears

@@ -1,7 +1,7 @@
 # The appfab executable: main.cpp plus one cmd_<noun>.cpp per subcommand noun. The noun files
 # register themselves (cli.h), so they are compiled straight into the executable.
 # Append-only: one block per noun.
-add_executable(appfab main.cpp cmd_version.cpp)
+add_executable(appfab main.cpp numbers.cpp cmd_version.cpp)
 appfab_target_defaults(appfab)
 target_link_libraries(appfab PRIVATE appfab::core appfab::io CLI11::CLI11 nlohmann_json::nlohmann_json)
 
@@ -37,3 +37,6 @@ target_link_libraries(appfab PRIVATE appfab::usb_link)
 # lens (issue 7): steganographic lens design and simulation.
 target_sources(appfab PRIVATE cmd_lens.cpp)
 target_link_libraries(appfab PRIVATE appfab::lens appfab::mesh)
+
+# glog (Ceres' logger): main() keeps it quiet below FATAL; the fitters report failures as appfab::Error.
+target_link_libraries(appfab PRIVATE glog::glog)

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "appfab/core/error.h"
+#include "numbers.h"
 
 namespace appfab::cli {
 
@@ -37,11 +38,10 @@ inline std::vector<double> parse_per_band(const std::string& text, int bands, co
     const std::string item =
         text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     try {
-      std::size_t used = 0;
-      v.push_back(std::stod(item, &used));
-      if (used != item.size()) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      throw Error(ErrorCode::kInvalidArgument, option + " = '" + text + "': '" + item + "' is not a number");
+      v.push_back(parse_number(item, option));  // finite, never NaN (numbers.h)
+    } catch (const Error&) {
+      throw Error(ErrorCode::kInvalidArgument,
+                  option + " = '" + text + "': '" + item + "' is not a finite number");
     }
     if (comma == std::string::npos) break;
     start = comma + 1;

@@ -8,6 +8,7 @@
 #include "appfab/io/measurement.h"
 #include "appfab/recipe/recipe.h"
 #include "cli.h"
+#include "numbers.h"
 
 namespace appfab::cli {
 namespace {
@@ -89,12 +90,13 @@ void register_bench(CLI::App& app, Globals&) {
   database->add_option("--thickness-mm", d_thickness, "Sample thickness, mm")->capture_default_str();
   add_synth_options(database, d_opts);
   database->callback([] {
+    if (d_targets > 0 && d_targets_dir.empty()) usage_error("bench database: --targets needs --targets-dir");
+    require(d_targets >= 0 && d_targets <= 10000, "--targets", d_targets, "must be in [0, 10000]");
     const fit::PigmentSet s = pigments_or_table(d_pigments);
     const Database db = fit::synthesize_database(s, fit::design_database(s), d_thickness, d_opts);
     write_database(d_out, db);
     std::printf("wrote %s (%zu samples)\n", d_out.c_str(), db.samples.size());
     if (d_targets > 0) {
-      require(!d_targets_dir.empty(), "--targets needs --targets-dir");
       const auto design = fit::design_targets(s, d_targets, d_opts.seed + 17);
       for (std::size_t t = 0; t < design.size(); ++t) {
         fit::SynthOptions o = d_opts;
@@ -133,12 +135,12 @@ void register_bench(CLI::App& app, Globals&) {
     const fit::StudyResult r = fit::run_study(fit::table_a3_pigments(), v_opts);
     char rho_weight[32];
     std::snprintf(rho_weight, sizeof rho_weight, "%g", v_opts.rho_weight);
-    std::string command =
-        "appfab bench validate --photons " + std::to_string(v_opts.synth.photons) + " --targets " +
-        std::to_string(v_opts.targets) + " --seed " + std::to_string(v_opts.synth.seed) + " --local-rounds " +
-        std::to_string(v_opts.local_options.max_iterations) + " --local-lm-iterations " +
-        std::to_string(v_opts.local_options.pigment_fit.max_iterations) + " --rho-weight " +
-        rho_weight + (v_no_local ? " --no-local" : "");
+    std::string command = "appfab bench validate --photons " + std::to_string(v_opts.synth.photons) +
+                          " --targets " + std::to_string(v_opts.targets) + " --seed " +
+                          std::to_string(v_opts.synth.seed) + " --local-rounds " +
+                          std::to_string(v_opts.local_options.max_iterations) + " --local-lm-iterations " +
+                          std::to_string(v_opts.local_options.pigment_fit.max_iterations) + " --rho-weight " +
+                          rho_weight + (v_no_local ? " --no-local" : "");
     fit::write_study_report(r, v_opts, v_out, command);
     std::cout << read_file(v_out + "/fit_validation.md");
   });

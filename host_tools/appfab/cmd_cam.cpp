@@ -12,28 +12,13 @@
 #include "appfab/core/error.h"
 #include "appfab/io/heightmap.h"
 #include "cli.h"
+#include "numbers.h"
 
 namespace appfab::cli {
 namespace {
 
 std::vector<double> parse_triple(const std::string& s, const std::string& name) {
-  std::vector<double> v;
-  std::stringstream in(s);
-  std::string part;
-  while (std::getline(in, part, ',')) {
-    std::size_t used = 0;
-    double d = 0;
-    try {
-      d = std::stod(part, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != part.size())
-      throw Error(ErrorCode::kInvalidArgument, name + " = '" + s + "': expected X,Y,Z in mm");
-    v.push_back(d);
-  }
-  if (v.size() != 3) throw Error(ErrorCode::kInvalidArgument, name + " = '" + s + "': expected X,Y,Z in mm");
-  return v;
+  return parse_numbers(s, name + " (X,Y,Z in mm)", 3);
 }
 
 std::string lens_json_path(const std::string& lens) {
@@ -56,7 +41,7 @@ struct VerifyArgs {
 
 void run_plan(const PlanArgs& a) {
   const int inputs = !a.lens.empty() + !a.stl.empty() + !a.heightmap.empty();
-  if (inputs != 1) throw Error(ErrorCode::kInvalidArgument, "give exactly one of --lens, --stl, --heightmap");
+  if (inputs != 1) usage_error("cam plan: give exactly one of --lens, --stl, --heightmap");
   const std::string input = !a.lens.empty() ? lens_json_path(a.lens) : !a.stl.empty() ? a.stl : a.heightmap;
   const cam::Surface surface = cam::load_surface(input, a.stl_pixel_mm, a.stl_pixel_mm);
   const cam::Machine machine = cam::load_machine(a.machine);
@@ -212,13 +197,15 @@ void register_cam(CLI::App& app, Globals&) {
   static std::vector<double> cr_window;
   static double cr_pixel = 0.05;
   auto* cr = cam->add_subcommand(
-      "crop", "Write a window of a design (lens.json, .exr, .stl) as an EXR height map: a test piece to cut first");
+      "crop",
+      "Write a window of a design (lens.json, .exr, .stl) as an EXR height map: a test piece to cut first");
   cr->add_option("--from", cr_from, "Design: lens directory or lens.json, .stl or .exr")->required();
   cr->add_option("--window-mm", cr_window, "x0,y0,x1,y1 in the design's frame (mm)")
       ->required()
       ->delimiter(',')
       ->expected(4);
-  cr->add_option("--stl-pixel-mm", cr_pixel, "Height-map pixel when rasterising an STL or resampling a lens (mm)")
+  cr->add_option("--stl-pixel-mm", cr_pixel,
+                 "Height-map pixel when rasterising an STL or resampling a lens (mm)")
       ->capture_default_str();
   cr->add_option("--out", cr_out, "EXR file to write")->required();
   cr->callback([] {
@@ -228,7 +215,8 @@ void register_cam(CLI::App& app, Globals&) {
     write_heightmap_png(cr_out + ".png", m);
     std::cout << "wrote " << cr_out << " (" << m.nx << " x " << m.ny << " samples, " << m.pixel_mm
               << " mm, x " << m.origin_x_mm << " to " << m.origin_x_mm + m.width_mm() << " mm, y "
-              << m.origin_y_mm << " to " << m.origin_y_mm + m.height_mm() << " mm) and " << cr_out << ".png\n";
+              << m.origin_y_mm << " to " << m.origin_y_mm + m.height_mm() << " mm) and " << cr_out
+              << ".png\n";
   });
 
   static VerifyArgs v;

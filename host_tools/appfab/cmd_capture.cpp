@@ -18,6 +18,7 @@
 #include "appfab/device/program_json.h"
 #include "capture_common.h"
 #include "cli.h"
+#include "numbers.h"
 
 namespace appfab::cli {
 namespace {
@@ -40,9 +41,7 @@ void run_capture_command(const CaptureArgs& a) {
     if (a.camera != "sim")
       throw Error(ErrorCode::kUnsupported,
                   "--device '" + a.device + "' drives only --camera sim in this build");
-    if (a.program.empty())
-      throw Error(ErrorCode::kInvalidArgument,
-                  "--device '" + a.device + "' needs --program P.json (appfab.program)");
+    if (a.program.empty()) usage_error("--device '" + a.device + "' needs --program P.json (appfab.program)");
     program = device::load_program(a.program);
     device::DeviceOptions dopt;
     dopt.transport.sim_speed = a.sim_speed;
@@ -65,9 +64,7 @@ void run_capture_command(const CaptureArgs& a) {
       scene.gray_target = true;
       scene.observed_reflectance = std::vector<double>(static_cast<std::size_t>(g.band_count()), a.gray);
     } else {
-      if (a.sample.empty())
-        throw Error(ErrorCode::kInvalidArgument,
-                    "--camera sim needs --sample S.json (or --kind calibration)");
+      if (a.sample.empty()) usage_error("--camera sim needs --sample S.json (or --kind calibration)");
       scene = calibration::make_virtual_scene(calibration::read_virtual_sample(a.sample), g,
                                               parse_thickness_mm(a.thickness));
     }

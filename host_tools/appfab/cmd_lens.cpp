@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "appfab/core/error.h"
+#include "appfab/core/paths.h"
 #include "appfab/io/atomic_file.h"
 #include "appfab/io/heightmap.h"
 #include "appfab/io/png.h"
@@ -40,7 +41,7 @@ void run_design(LensArgs& a) {
   a.setup.validate();
   a.design.validate();
   const ImageF source = load_gray(a.source), target = load_gray(a.target);
-  std::filesystem::create_directories(a.out);
+  make_directories(a.out, "--out");
   const std::filesystem::path dir(a.out);
 
   lens::DesignResult r = lens::design_lens(a.setup, source, target, a.design);
@@ -209,7 +210,9 @@ void run_simulate(LensArgs& a) {
 }
 
 void run_example(LensArgs& a) {
-  std::filesystem::create_directories(a.out);
+  require(a.example_size >= 8 && a.example_size <= lens::kMaxExampleSizePx, "--size", a.example_size,
+          "must be in [8, 8192] pixels");
+  make_directories(a.out, "--out");
   const std::filesystem::path dir(a.out);
   write_png((dir / "circles.png").string(), lens::random_circles(a.example_size, 4 * a.example_size, a.seed));
   write_png((dir / "panda.png").string(), lens::picture(a.example_size));
@@ -274,8 +277,11 @@ void register_lens(CLI::App& app, Globals&) {
   sim->add_option("--out", a.view_out, "View image to write (PNG)")->required();
   sim->add_option("--target", a.target, "Target image: report PSNR and SSIM against it")
       ->check(CLI::ExistingFile);
-  sim->add_option("--width", a.width, "View width (px); default: the target's, or 8 N");
-  sim->add_option("--height", a.height, "View height (px)");
+  // Given, a size must be one (a negative one was taken for "not given").
+  sim->add_option("--width", a.width, "View width (px); default: the target's, or 8 N")
+      ->check(CLI::Range(1, 16384));
+  sim->add_option("--height", a.height, "View height (px); default: the target's, or 8 N")
+      ->check(CLI::Range(1, 16384));
   sim->add_option("--supersample", a.supersample, "k x k rays per pixel (box filter)")->capture_default_str();
   sim->add_option("--pupil-samples", a.pupil_samples, "Rays per pixel over the pupil (blur)")
       ->capture_default_str();

@@ -9,8 +9,10 @@
 #include "appfab/calibration/pipeline.h"
 #include "appfab/calibration/virtual_instrument.h"
 #include "appfab/core/error.h"
+#include "appfab/core/paths.h"
 #include "capture_common.h"
 #include "cli.h"
+#include "numbers.h"
 
 namespace appfab::cli {
 namespace {
@@ -27,14 +29,11 @@ struct MeasureArgs {
 
 std::optional<std::array<double, 2>> parse_fit_range(const std::string& text) {
   if (text.empty()) return std::nullopt;
-  const auto comma = text.find(',');
-  if (comma == std::string::npos)
-    throw Error(ErrorCode::kInvalidArgument, "--fit-range = '" + text + "': expected R0,R1 in mm");
-  try {
-    return std::array<double, 2>{std::stod(text.substr(0, comma)), std::stod(text.substr(comma + 1))};
-  } catch (const std::exception&) {
-    throw Error(ErrorCode::kInvalidArgument, "--fit-range = '" + text + "': expected R0,R1 in mm");
-  }
+  // Exactly two finite numbers: "1,2,3" and "1,2x" are errors, not "1,2".
+  const std::vector<double> v = parse_numbers(text, "--fit-range (R0,R1 in mm)", 2);
+  if (!(v[0] >= 0 && v[1] > v[0]))
+    throw Error(ErrorCode::kInvalidArgument, "--fit-range = '" + text + "': expected 0 <= R0 < R1 (mm)");
+  return std::array<double, 2>{v[0], v[1]};
 }
 
 nlohmann::json summary(const calibration::MeasureResult& r) {
@@ -73,16 +72,18 @@ void print_human(const nlohmann::json& doc, const std::vector<std::string>& writ
 }
 
 void run_measure(const MeasureArgs& a) {
-  if (a.thickness.empty()) throw Error(ErrorCode::kInvalidArgument, "--thickness-mm is required");
+  if (a.thickness.empty()) usage_error("measure: --thickness-mm is required");
   calibration::MeasureOptions mo;
   mo.thickness_mm = parse_thickness_mm(a.thickness);
   mo.eta = a.eta;
   mo.use_patches = !a.ignore_patches;
   mo.fit.override_mm = parse_fit_range(a.fit_range);
   const auto parent = std::filesystem::path(a.out).parent_path();
-  if (!parent.empty()) std::filesystem::create_directories(parent);
+  if (a.is_virtual && a.sample.empty()) usage_error("measure: --virtual needs --sample S.json");
+  if (!a.is_virtual && (a.session.empty() || a.calibration.empty()))
+    usage_error("measure needs --session DIR and --calibration cal.json (or --virtual)");
+  if (!parent.empty()) make_directories(parent.string(), "--out");
   if (a.is_virtual) {
-    if (a.sample.empty()) throw Error(ErrorCode::kInvalidArgument, "--virtual needs --sample S.json");
     const auto sample = calibration::read_virtual_sample(a.sample);
     calibration::VirtualRunOptions vo;
     vo.geometry =
@@ -94,7 +95,7 @@ void run_measure(const MeasureArgs& a) {
     vo.noise = !a.no_noise;
     vo.sim_speed = a.sim_speed;
     vo.measure = mo;
-    std::filesystem::create_directories(vo.work_dir);
+    make_directories(vo.work_dir, a.work_dir.empty() ? "--out (its .sessions folder)" : "--work-dir");
     const auto run = calibration::run_virtual_instrument(sample, vo);
     const auto written = calibration::export_measurement(a.out, run.result);
     nlohmann::json doc = summary(run.result);
@@ -124,10 +125,6 @@ void run_measure(const MeasureArgs& a) {
       print_human(doc, written);
     }
     return;
-  }
-  if (a.session.empty() || a.calibration.empty()) {
-    throw Error(ErrorCode::kInvalidArgument,
-                "measure needs --session DIR and --calibration cal.json (or --virtual)");
   }
   const auto cal = calibration::read_calibration(a.calibration);
   const auto session = capture::Session::open(a.session);

@@ -17,20 +17,13 @@
 #include "appfab/optics/rte_slab.h"
 #include "appfab/optics/validation.h"
 #include "cli.h"
+#include "numbers.h"
 
 namespace appfab::cli {
 namespace {
 
 double parse_length(const std::string& text, const char* name) {
-  if (text == "inf" || text == "infinity" || text == "Inf") return std::numeric_limits<double>::infinity();
-  try {
-    std::size_t used = 0;
-    const double v = std::stod(text, &used);
-    if (used == text.size()) return v;
-  } catch (const std::exception&) {
-  }
-  throw Error(ErrorCode::kInvalidArgument,
-              std::string(name) + " = '" + text + "': expected a number or 'inf'");
+  return parse_number(text, std::string("--") + name, /*allow_inf=*/true);
 }
 
 nlohmann::json number_or_inf(double x) {
@@ -39,12 +32,7 @@ nlohmann::json number_or_inf(double x) {
 }
 
 std::vector<double> parse_list(const std::string& text, const char* name) {
-  std::vector<double> out;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) out.push_back(parse_length(item, name));
-  require(!out.empty(), std::string(name) + ": give at least one value (comma-separated)");
-  return out;
+  return parse_numbers(text, std::string("--") + name);
 }
 
 void register_optics(CLI::App& app, Globals&) {
@@ -74,6 +62,7 @@ void register_optics(CLI::App& app, Globals&) {
     sub->add_option("--r-max-mm", r_max, "Radius covered by the bins, mm");
     add_json_flag(sub, json);
     sub->callback([] {
+      require(r_bins >= 0, "--r-bins", r_bins, "must be >= 0 (0 = no radial tallies in the output)");
       optics::McSlab slab{
           {optics::McLayer{albedo, 1.0, g, eta, parse_length(thickness, "optical-thickness")}}, 1.0, 1.0};
       optics::McSource src;
@@ -182,9 +171,17 @@ void register_optics(CLI::App& app, Globals&) {
       const std::vector<double> r = parse_list(radii, "r-mm");
       const double d = parse_length(thickness, "thickness-mm");
       const std::vector<double> R = optics::qd_profile(albedo, sigma_t, eta, d, r);
+      const double total = optics::qd_total(albedo, sigma_t, eta, d);
+      // JSON has no NaN: a non-finite result would print as null with exit 0.
+      bool finite = std::isfinite(total);
+      for (double v : R) finite = finite && std::isfinite(v);
+      if (!finite)
+        throw Error(ErrorCode::kNumerical, "optics profile: the QD profile is not finite at albedo = " +
+                                               nlohmann::json(albedo).dump() +
+                                               ", --sigma-t-per-mm = " + nlohmann::json(sigma_t).dump());
       nlohmann::json doc = {{"r_mm", r},
                             {"R", R},
-                            {"total", optics::qd_total(albedo, sigma_t, eta, d)},
+                            {"total", total},
                             {"albedo", albedo},
                             {"sigma_t_per_mm", sigma_t},
                             {"thickness_mm", number_or_inf(d)},

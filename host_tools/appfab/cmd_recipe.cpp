@@ -8,6 +8,7 @@
 #include "appfab/io/measurement.h"
 #include "appfab/recipe/recipe.h"
 #include "cli.h"
+#include "numbers.h"
 
 namespace appfab::cli {
 namespace {
@@ -106,8 +107,8 @@ void register_recipe(CLI::App& app, Globals&) {
   sub->callback([sub, pred] {
     if (pred->parsed()) return;
     if (pigments_path.empty() || target_path.empty())
-      throw CLI::RequiredError("recipe needs --pigments and --target (or the 'predict' subcommand)");
-    if (local && database_path.empty()) throw CLI::RequiredError("--local needs --database");
+      usage_error("recipe needs --pigments and --target (or the 'predict' subcommand)");
+    if (local && database_path.empty()) usage_error("recipe: --local needs --database");
     (void)sub;
     const auto t0 = std::chrono::steady_clock::now();
     const fit::PigmentSet s = fit::read_pigments(pigments_path);

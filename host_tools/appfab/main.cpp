@@ -1,12 +1,18 @@
 // appfab — the command line. Subcommands live one per noun in this folder (cli.h).
+#include <glog/logging.h>
+
 #include <algorithm>
+#include <cstdlib>
+#include <filesystem>
 #include <iostream>
+#include <new>
 #include <vector>
 
 #include "appfab/core/error.h"
 #include "appfab/core/progress.h"
 #include "appfab/core/version.h"
 #include "cli.h"
+#include "numbers.h"
 
 namespace appfab::cli {
 namespace {
@@ -48,6 +54,15 @@ int main(int argc, char** argv) {
   std::stable_sort(entries.begin(), entries.end(),
                    [](const auto& a, const auto& b) { return a.order < b.order; });
   for (const auto& e : entries) e.registrar(app, globals);
+  cli::guard_number_options(app);  // no wrapped negatives, no NaN, in any option (numbers.h)
+
+  // Ceres logs through glog: a failed evaluation prints dozens of lines of parameter dumps on
+  // stderr before appfab's own message. The fitters report every failure as an appfab::Error, so
+  // only glog's FATAL (an abort inside Ceres) stays; APPFAB_GLOG=1 keeps glog's default.
+  if (const char* keep = std::getenv("APPFAB_GLOG"); !(keep && std::string(keep) == "1")) {
+    FLAGS_minloglevel = google::GLOG_FATAL;
+    FLAGS_stderrthreshold = google::GLOG_FATAL;
+  }
 
   app.parse_complete_callback([&] {
     if (globals.quiet) Progress::set_global_enabled(false);
@@ -69,6 +84,15 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const Error& e) {
     std::cerr << "appfab: error: " << e.what() << std::endl;
+    return 1;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // A file system call that no command wrapped (the commands name their option themselves).
+    std::cerr << "appfab: error: '" << e.path1().string() << "': " << e.code().message() << std::endl;
+    return 1;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "appfab: error: out of memory: the request needs more memory than this machine can "
+                 "give (make the problem smaller)"
+              << std::endl;
     return 1;
   } catch (const std::exception& e) {
     std::cerr << "appfab: internal error: " << e.what() << std::endl;

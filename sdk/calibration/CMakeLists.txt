@@ -8,3 +8,8 @@ appfab_add_test(calibration_tests
 if(TARGET calibration_tests)
   add_dependencies(calibration_tests appfab_fw_sim)  # the virtual instrument runs the sim firmware
 endif()
+
+# Limits of a virtual sample's numbers.
+if(TARGET calibration_tests)
+  target_sources(calibration_tests PRIVATE tests/limits_test.cpp)
+endif()

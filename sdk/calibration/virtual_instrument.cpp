@@ -26,6 +26,15 @@ double num(const nlohmann::json& j, const char* key, const std::string& where, c
   return camera::json_number(j, key, where, prefix);
 }
 
+// A whole number in [lo, hi], checked before the cast (a cast of -5 or 1e30 to uint64 is undefined).
+std::uint64_t count(const nlohmann::json& j, const char* key, const std::string& where, double lo, double hi,
+                    const std::string& range) {
+  const double v = num(j, key, where, "");
+  if (!(v >= lo && v <= hi && v == std::floor(v)))
+    bad(where, key, nlohmann::json(v).dump() + ": must be a whole number in " + range);
+  return static_cast<std::uint64_t>(v);
+}
+
 // A profile table with log-linear interpolation between bin centres, zero beyond the last bin.
 struct BinnedProfile {
   std::vector<double> r, v;
@@ -64,16 +73,18 @@ void remove_virtual_session(const std::string& dir) {
 }  // namespace
 
 void VirtualSample::validate(const std::string& where) const {
-  if (!(eta > 1 && eta <= 3)) bad(where, "eta", std::to_string(eta) + ": must be in (1, 3]");
+  if (!(eta > 1 && eta <= 3)) bad(where, "eta", nlohmann::json(eta).dump() + ": must be in (1, 3]");
   if (model != "qd" && model != "mc") bad(where, "model", "'" + model + "': expected \"qd\" or \"mc\"");
   if (bands.empty()) bad(where, "bands", "no bands");
-  if (mc_photons < 1000) bad(where, "mc_photons", "must be >= 1000");
+  if (mc_photons < 1000 || mc_photons > optics::kMaxMcPhotons)
+    bad(where, "mc_photons",
+        std::to_string(mc_photons) + ": must be in [1000, 1e10] (the Monte Carlo limit)");
   for (std::size_t b = 0; b < bands.size(); ++b) {
     const auto& vb = bands[b];
     const std::string pre = "bands[" + std::to_string(b) + "].";
     if (!(vb.centre_nm > 0)) bad(where, pre + "centre_nm", "must be > 0");
     if (!(vb.albedo > 0 && vb.albedo < 1))
-      bad(where, pre + "albedo", std::to_string(vb.albedo) + ": must be in (0, 1)");
+      bad(where, pre + "albedo", nlohmann::json(vb.albedo).dump() + ": must be in (0, 1)");
     if (!(vb.sigma_t_per_mm > 0 && std::isfinite(vb.sigma_t_per_mm)))
       bad(where, pre + "sigma_t_per_mm", "must be > 0");
     if (vb.rho >= 0 && !(vb.rho < 2))
@@ -97,8 +108,10 @@ VirtualSample virtual_sample_from_json(const nlohmann::json& j, const std::strin
     if (!j["model"].is_string()) bad(where, "model", "not a string");
     s.model = j["model"].get<std::string>();
   }
-  if (j.contains("mc_photons")) s.mc_photons = static_cast<std::uint64_t>(num(j, "mc_photons", where, ""));
-  if (j.contains("mc_seed")) s.mc_seed = static_cast<std::uint64_t>(num(j, "mc_seed", where, ""));
+  if (j.contains("mc_photons"))
+    s.mc_photons =
+        count(j, "mc_photons", where, 1000, static_cast<double>(optics::kMaxMcPhotons), "[1000, 1e10]");
+  if (j.contains("mc_seed")) s.mc_seed = count(j, "mc_seed", where, 0, 0x1p53, "[0, 2^53]");
   if (!j.contains("bands") || !j["bands"].is_array()) bad(where, "bands", "missing or not an array");
   for (std::size_t b = 0; b < j["bands"].size(); ++b) {
     const auto& jb = j["bands"][b];

@@ -1,5 +1,6 @@
 #include "appfab/core/error.h"
 
+#include <cmath>
 #include <sstream>
 
 namespace appfab {
@@ -23,10 +24,17 @@ std::string_view error_code_name(ErrorCode code) {
 Error::Error(ErrorCode code, const std::string& message) : std::runtime_error(message), code_(code) {}
 
 void require(bool ok, std::string_view name, double value, std::string_view why) {
-  if (ok) return;
+  // NaN compares false with everything, so a check written as !(v < lo) or v != 0 would let it
+  // through: a NaN value never passes, whatever the comparison said.
+  if (ok && !std::isnan(value)) return;
   std::ostringstream os;
   os.precision(10);
-  os << name << " = " << value << ": " << why;
+  os << name << " = ";
+  if (std::isnan(value))
+    os << "nan";
+  else
+    os << value;
+  os << ": " << why;
   throw Error(ErrorCode::kInvalidArgument, os.str());
 }
 

@@ -30,3 +30,16 @@ std::string data_path(const std::string& relative) {
 }
 
 }  // namespace appfab
+
+namespace appfab {
+
+void make_directories(const std::string& path, std::string_view what) {
+  std::error_code ec;
+  std::filesystem::create_directories(path, ec);
+  if (!ec && std::filesystem::is_directory(path, ec)) return;
+  if (!ec) ec = std::make_error_code(std::errc::not_a_directory);
+  throw Error(ErrorCode::kIo,
+              std::string(what) + " = '" + path + "': cannot create the folder: " + ec.message());
+}
+
+}  // namespace appfab

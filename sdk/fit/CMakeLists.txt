@@ -12,3 +12,9 @@ if(APPFAB_BUILD_TESTS)
   appfab_add_test(fit_cli_tests SOURCES tests/cli_test.cpp LIBS appfab_test_support appfab::io nlohmann_json::nlohmann_json)
   add_dependencies(fit_cli_tests appfab)
 endif()
+
+# Concentration, weight and size limits of the fitters' inputs.
+if(TARGET fit_tests)
+  target_sources(fit_tests PRIVATE tests/limits_test.cpp)
+  target_link_libraries(fit_tests PRIVATE appfab_test_support)
+endif()

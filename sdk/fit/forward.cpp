@@ -56,8 +56,15 @@ BandTarget make_band_target(const Measurement& m, std::size_t band, std::array<d
   return t;
 }
 
+void ForwardModel::validate() const {
+  require(rho_table != nullptr, "ForwardModel: no rho table");
+  require(std::isfinite(rho_weight) && rho_weight > 0, "rho_weight", rho_weight,
+          "must be a finite number > 0");
+}
+
 Distance appearance_distance(const ForwardModel& model, const BandTarget& target, double albedo,
                              double sigma_t_per_mm) {
+  model.validate();
   std::vector<double> res(target.num_residuals());
   appearance_residuals(model, target, albedo, sigma_t_per_mm, res.data());
   Distance d;

@@ -9,9 +9,9 @@
 #include <cmath>
 #include <mutex>
 
+#include "appfab/core/parallel.h"
 #include "appfab/core/progress.h"
 #include "mix_cost.h"
-#include "appfab/core/parallel.h"
 
 namespace appfab::fit {
 namespace {
@@ -132,6 +132,7 @@ void PigmentFitOptions::validate() const {
 
 PreparedDatabase prepare_database(const ForwardModel& model, const Database& db,
                                   const SingleFitOptions& options) {
+  model.validate();
   db.validate();
   PreparedDatabase p;
   p.components = db.components;
@@ -241,7 +242,8 @@ PigmentSet fit_global_pigments(const ForwardModel& model, const PreparedDatabase
     }
     linear_init(db, b, all, rest, x);
     if (o.joint_refine || !rest.empty())
-      iterations[b] += solve_band(model, db, b, all, o.joint_refine ? every : rest, w, o.max_iterations, o.threads, x);
+      iterations[b] +=
+          solve_band(model, db, b, all, o.joint_refine ? every : rest, w, o.max_iterations, o.threads, x);
     store_band(x, b, out);
   });
   finish_summary(model, db, out, iterations, t0, summary);

@@ -124,6 +124,7 @@ MixtureResult evaluate_mixture(const ForwardModel& model, const PigmentSet& s,
 
 MixtureResult linear_mixture(const ForwardModel& model, const PigmentSet& s, const MaterialFit& fit,
                              const std::vector<BandTarget>& targets, const MixtureOptions& o) {
+  model.validate();
   o.validate();
   s.validate();
   check_bands(s, targets);
@@ -158,6 +159,7 @@ MixtureResult linear_mixture(const ForwardModel& model, const PigmentSet& s, con
 MixtureResult optimise_mixture(const ForwardModel& model, const PigmentSet& s,
                                const std::vector<BandTarget>& targets, const std::vector<double>& start,
                                const MixtureOptions& o) {
+  model.validate();
   o.validate();
   s.validate();
   check_bands(s, targets);

@@ -1,6 +1,7 @@
 // PigmentSet: the Σ matrix (eq. 3.11, 3.12), mixing (eq. 3.13/3.14) and its JSON ("appfab.pigments").
 #include "appfab/fit/pigments.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -44,10 +45,15 @@ std::vector<double> PigmentSet::concentration_vector(const std::map<std::string,
   for (const auto& [name, v] : pigments) {
     const int p = index(name);
     if (p == b) continue;
+    require(std::isfinite(v) && v >= 0 && v <= 1, "concentration of '" + name + "'", v,
+            "must be a fraction in [0, 1]");
     c[p] = v;
     sum += v;
   }
-  c[b] = 1.0 - sum;
+  // The base is what is left: pigment fractions above 1 in all would leave a negative base.
+  require(sum <= 1 + 1e-12, "sum of the pigment concentrations", sum,
+          "must be at most 1 (the base '" + base + "' takes 1 - sum)");
+  c[b] = std::max(0.0, 1.0 - sum);
   return c;
 }
 

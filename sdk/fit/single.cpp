@@ -127,6 +127,7 @@ std::array<double, 2> initial_guess(const ForwardModel& model, const Measurement
 }
 
 MaterialFit fit_material(const ForwardModel& model, const Measurement& m, const SingleFitOptions& o) {
+  model.validate();
   o.validate();
   m.validate();
   MaterialFit out;

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "appfab/core/error.h"
@@ -13,13 +14,22 @@
 namespace appfab::fit {
 
 void SynthOptions::validate() const {
-  require(photons >= 1000, "photons", static_cast<double>(photons), "must be >= 1000");
-  require(threads >= 0, "threads", threads, "must be >= 0");
-  require(source_radius_mm > 0, "source_radius_mm", source_radius_mm, "must be > 0");
-  require(r_min_mm >= 0, "r_min_mm", r_min_mm, "must be >= 0");
-  require(r_max_mm > r_min_mm + 1.0, "r_max_mm", r_max_mm, "must exceed r_min_mm by more than 1 mm");
+  require(photons >= 1000 && photons <= optics::kMaxMcPhotons, "photons", static_cast<double>(photons),
+          "must be in [1000, 1e10] (the Monte Carlo limit, optics/mc.h)");
+  require(threads >= 0 && threads <= 1024, "threads", threads, "must be in [0, 1024] (0 = all)");
+  require(std::isfinite(source_radius_mm) && source_radius_mm > 0, "source_radius_mm", source_radius_mm,
+          "must be > 0");
+  require(std::isfinite(r_min_mm) && r_min_mm >= 0, "r_min_mm", r_min_mm, "must be >= 0");
+  require(std::isfinite(r_max_mm) && r_max_mm > r_min_mm + 1.0, "r_max_mm", r_max_mm,
+          "must exceed r_min_mm by more than 1 mm");
   require(bin_mm > 0 && bin_mm <= (r_max_mm - r_min_mm) / 8, "bin_mm", bin_mm,
           "must be in (0, (r_max − r_min)/8]");
+  // The Monte Carlo tallies r_max / bin annuli (optics::McOptions: at most 100000).
+  char bin[32];
+  std::snprintf(bin, sizeof bin, "%g", bin_mm);
+  require(r_max_mm / bin_mm <= 100000, "r_max_mm", r_max_mm,
+          std::string("must be at most 100000 profile bins of bin_mm = ") + bin +
+              " mm (the Monte Carlo's limit)");
   require(profile_noise >= 0 && profile_noise < 1, "profile_noise", profile_noise, "must be in [0, 1)");
   require(rho_noise >= 0 && rho_noise < 0.1, "rho_noise", rho_noise, "must be in [0, 0.1)");
   require(eta > 1 && eta <= 3, "eta", eta, "must be in (1, 3]");

@@ -14,3 +14,9 @@ if(APPFAB_BUILD_TESTS)
 endif()
 
 appfab_add_benchmark(bench_optics SOURCES bench/bench_optics.cpp LIBS appfab::optics)
+
+# Photon-count and extinction limits (docs/conventions.md, "Work limits").
+if(TARGET optics_tests)
+  target_sources(optics_tests PRIVATE tests/limits_test.cpp)
+  target_link_libraries(optics_tests PRIVATE appfab_test_support)
+endif()

@@ -23,6 +23,9 @@ void validate_qd_arguments(double albedo, double sigma_t_per_mm, double eta, dou
   require(std::isfinite(albedo) && albedo > 0 && albedo < 1, "albedo", albedo, "must be in (0, 1)");
   require(std::isfinite(sigma_t_per_mm) && sigma_t_per_mm > 0, "sigma_t_per_mm", sigma_t_per_mm,
           "must be finite and > 0");
+  // Past these the Gaussians' variances over- or underflow (NaN measured from 1e200 and 1e-300 /mm).
+  require(sigma_t_per_mm >= kQdMinSigmaTPerMm && sigma_t_per_mm <= kQdMaxSigmaTPerMm, "sigma_t_per_mm",
+          sigma_t_per_mm, "must be in [1e-9, 1e9] /mm (mean free paths of 1 pm to 1000 km)");
   require(std::isfinite(eta) && eta > 1.0 / 3 && eta <= 3, "eta", eta, "must be in (1/3, 3]");
   require(!std::isnan(thickness_mm) && thickness_mm > 0, "thickness_mm", thickness_mm,
           "must be > 0 (or +inf for a semi-infinite medium)");

@@ -57,6 +57,13 @@ std::vector<double> derivative(const std::vector<double>& f, double h) {
   return d;
 }
 
+// A value in a message: 6 significant digits, not std::to_string's 309 digits of 1e308.
+std::string g6(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", x);
+  return buf;
+}
+
 double round_sig(double x) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.10g", x);
@@ -251,9 +258,9 @@ const RhoTable& RhoTable::builtin() {
 double RhoTable::albedo_from_rho(double rho_value, double optical_thickness) const {
   detail::validate_rho_arguments(0.5, optical_thickness);
   const double hi = rho(1 - std::pow(10.0, u_.front()), optical_thickness);
-  require(std::isfinite(rho_value) && rho_value > 0 && rho_value <= hi, "rho", rho_value,
-          "must be in (0, " + std::to_string(hi) +
-              "], the table's range at optical_thickness = " + std::to_string(optical_thickness));
+  require(
+      std::isfinite(rho_value) && rho_value > 0 && rho_value <= hi, "rho", rho_value,
+      "must be in (0, " + g6(hi) + "], the table's range at optical_thickness = " + g6(optical_thickness));
   // rho decreases with u = log10(1 - albedo): bisection on u.
   double a = u_.front(), b = u_.back();
   for (int it = 0; it < 200 && b - a > 1e-13; ++it) {

@@ -7,6 +7,8 @@
 #include <numbers>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "appfab/core/error.h"
 #include "appfab/optics/fresnel.h"
 #include "gauss_legendre.h"
@@ -197,7 +199,7 @@ RteResult RteSolver::solve(double tau_d) const {
   r.diffuse_reflectance = 2 * std::numbers::pi * R;
   if (!std::isfinite(r.diffuse_reflectance) || !std::isfinite(r.diffuse_transmittance)) {
     throw Error(ErrorCode::kNumerical,
-                "RteSolver: non-finite solution at optical_thickness = " + std::to_string(tau_d));
+                "RteSolver: non-finite solution at optical_thickness = " + nlohmann::json(tau_d).dump());
   }
   return r;
 }

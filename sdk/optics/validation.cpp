@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "appfab/core/error.h"
+#include "appfab/core/paths.h"
 #include "appfab/core/progress.h"
 #include "appfab/io/atomic_file.h"
 #include "appfab/io/plot.h"
@@ -35,12 +36,13 @@ double dipole_total(double albedo, double eta) {
 
 void ValidationOptions::validate() const {
   require(!out_dir.empty(), "ValidationOptions.out_dir: must not be empty");
-  require(photons >= 1000, "ValidationOptions.photons", double(photons), "must be >= 1000");
+  require(photons >= 1000 && photons <= kMaxMcPhotons, "ValidationOptions.photons", double(photons),
+          "must be in [1000, 1e10] (the Monte Carlo limit, optics/mc.h)");
 }
 
 nlohmann::json run_validation(const ValidationOptions& o) {
   o.validate();
-  std::filesystem::create_directories(o.out_dir);
+  make_directories(o.out_dir, "ValidationOptions.out_dir");
   const RhoTable& table = RhoTable::builtin();
   const double eta = table.eta(), norm = rho_exit_normalization(eta);
   nlohmann::json doc;

@@ -3,3 +3,8 @@ appfab_add_library(recipe
   PUBLIC_LIBS appfab::core appfab::io nlohmann_json::nlohmann_json)
 
 appfab_add_test(recipe_tests SOURCES tests/recipe_test.cpp tests/dilution_test.cpp LIBS appfab::recipe)
+
+# Weight limits of the dilution plan (docs/conventions.md, "Work limits").
+if(TARGET recipe_tests)
+  target_sources(recipe_tests PRIVATE tests/limits_test.cpp)
+endif()

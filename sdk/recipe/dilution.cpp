@@ -30,17 +30,19 @@ struct FinalUse {
 }  // namespace
 
 void DilutionOptions::validate() const {
-  require(std::isfinite(sample_g) && sample_g > 0, "sample_g", sample_g, "must be > 0");
+  const std::string at_most = " and at most " + fmt("%g", kMaxWeightG) + " g (a bench plan)";
+  require(std::isfinite(sample_g) && sample_g > 0 && sample_g <= kMaxWeightG, "sample_g", sample_g,
+          "must be > 0" + at_most);
   require(master_fraction > 0 && master_fraction <= 1, "master_fraction", master_fraction,
           "must be in (0, 1]");
-  require(std::isfinite(master_batch_g) && master_batch_g > 0, "master_batch_g", master_batch_g,
-          "must be > 0");
-  require(std::isfinite(min_weighing_g) && min_weighing_g > 0, "min_weighing_g", min_weighing_g,
-          "must be > 0");
+  require(std::isfinite(master_batch_g) && master_batch_g > 0 && master_batch_g <= kMaxWeightG,
+          "master_batch_g", master_batch_g, "must be > 0" + at_most);
+  require(std::isfinite(min_weighing_g) && min_weighing_g > 0 && min_weighing_g <= kMaxWeightG,
+          "min_weighing_g", min_weighing_g, "must be > 0" + at_most);
   require(std::isfinite(balance_g) && balance_g >= 0 && balance_g < min_weighing_g, "balance_g", balance_g,
           "must be in [0, min_weighing_g)");
-  require(std::isfinite(catalyst_ratio) && catalyst_ratio > 0, "catalyst_ratio", catalyst_ratio,
-          "must be > 0");
+  require(std::isfinite(catalyst_ratio) && catalyst_ratio > 0 && catalyst_ratio <= 1e6, "catalyst_ratio",
+          catalyst_ratio, "must be in (0, 1e6]");
   require(drop_fraction >= 0 && drop_fraction < 1, "drop_fraction", drop_fraction, "must be in [0, 1)");
   require(sample_g * catalyst_ratio / (catalyst_ratio + 1) >= 2 * min_weighing_g, "sample_g", sample_g,
           "too small: the mix must hold at least two minimum weighings");
@@ -83,14 +85,15 @@ DilutionPlan plan_dilutions(const std::vector<Recipe>& recipes, const DilutionOp
     double total = 0.0;
     for (const auto& [p, cm] : active) {
       int k = 0;
-      while (o.master_fraction / std::pow(2.0, k + 1) >= 2.0 * n * cm) ++k;
+      while (o.master_fraction / std::pow(2.0, k + 1) >= 2.0 * n * cm && k < kMaxDilutionLevels) ++k;
       const double g = cm * mix_g / (o.master_fraction / std::pow(2.0, k));
       u.push_back({p, k, g});
       total += g;
     }
     // Weighings under the minimum: use a more dilute level while the base keeps its minimum.
     for (auto& x : u) {
-      while (x.g < o.min_weighing_g && total + x.g <= mix_g - o.min_weighing_g) {
+      while (x.g < o.min_weighing_g && total + x.g <= mix_g - o.min_weighing_g &&
+             x.level < kMaxDilutionLevels) {
         total += x.g;
         x.g *= 2;
         ++x.level;

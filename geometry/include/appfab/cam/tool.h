@@ -15,8 +15,8 @@
 //   scallop_height_mm(stepover) is the cusp left between two parallel passes on a flat surface:
 //     ball: R - sqrt(R^2 - (s/2)^2); V-bit: 0 for s <= d, else (s - d)/2 / tan(a/2); flat: 0.
 //   Errors: Error(kInvalidArgument) naming the spec string or field (angle outside (0, 180), a
-//   non-positive diameter, a tip flat not smaller than the cutting diameter, a step-over not smaller
-//   than the tool's cutting width).
+//   non-positive diameter or one above kMaxToolDiameterMm, a tip flat not smaller than the cutting diameter,
+//   a step-over not smaller than the tool's cutting width).
 #pragma once
 
 #include <string>
@@ -24,6 +24,10 @@
 namespace appfab::cam {
 
 enum class ToolKind { kFlat, kBall, kVBit };
+
+// The widest cutting diameter a Tool may have, mm: the machines appfab writes for (desktop
+// engravers and routers) hold shanks of a few mm; 100 mm is past any of them.
+inline constexpr double kMaxToolDiameterMm = 100.0;
 
 // A tool's profile with its constants worked out once (the drop-cutter evaluates it for every
 // sample under the tool): the same values as Tool::profile_mm.

@@ -31,6 +31,11 @@
 //   Resolution: between samples a tool sinks by its profile at the nearest sample (up to pixel/√2
 //   away); when that exceeds max_dip_mm the design is refined (refine_triangulated, surface.h)
 //   to pixel/n, the smallest n that satisfies it (summary.planning_pixel_mm).
+//   Work limits (Error(kInvalidArgument), naming the field, before any toolpoint is computed):
+//   stepover_mm, the roughing step-over (rough_stepover_mm, or 40 % of the rough tool's diameter)
+//   and stepdown_mm below the machine's coordinate step (or the output's, when coarser: no two
+//   lines or layers can be closer than the machine moves); a finishing raster or a roughing
+//   (layers x rows x toolpoints per row) of more than kMaxPlanToolpoints toolpoints.
 //   Checks (Error(kInvalidArgument), naming the values): the design taller than the stock or the
 //   machine's Z travel, a stock footprint smaller than design + 2 (R + clamp margin), a step-over
 //   not below the tool's cutting width, feeds or spindle outside the machine's ranges, a feature
@@ -49,6 +54,14 @@
 #include "appfab/io/heightmap.h"
 
 namespace appfab::cam {
+
+// The most toolpoints one operation of a plan may have (estimated before planning): about 17 us of
+// planning each (geometry/cam/README.md: the 100 mm lens, 4.6e6 toolpoints in 78.9 s CPU), so 5e7
+// is some 14 minutes of planning, up to 2 GB of moves, and 14 hours of milling at 10 mm/s with
+// 0.01 mm between toolpoints (docs/conventions.md, "Work limits").
+inline constexpr double kMaxPlanToolpoints = 5e7;
+// The most raster lines of one pass (a guard for any caller of the line placement).
+inline constexpr double kMaxLinesPerPass = 1e6;
 
 enum class Origin { kModel, kStockCorner, kStockCentre };
 enum class Raster { kX, kY, kBoth };

@@ -58,6 +58,9 @@ struct VerifyOptions {
   // Compare the machined surface also with reachable_surface(design, last tool).
   bool reach_analysis = true;
   double unreached_tol_mm = 0.01;  // material left where the tool cannot reach, counted as area
+  // Error(kInvalidArgument) naming the field: the tolerances finite and >= 0 (a NaN tolerance would
+  // pass every comparison and switch its check off), max_violations_listed >= 0.
+  void validate() const;
 };
 
 struct VerifyReport {

@@ -40,7 +40,8 @@ class Error : public std::runtime_error {
   ErrorCode code_;
 };
 
-// Throws Error(kInvalidArgument, "<name> = <value>: <why>") unless `ok`.
+// Throws Error(kInvalidArgument, "<name> = <value>: <why>") unless `ok`; a NaN `value` always
+// throws ("<name> = nan: <why>"), whatever `ok` says, so no comparison lets NaN through.
 // Used by the validate() methods of options structs.
 void require(bool ok, std::string_view name, double value, std::string_view why);
 void require(bool ok, std::string_view what);

@@ -45,6 +45,9 @@ struct ForwardModel {
   // photons, 4 targets) the replicas' mean relative ρ error was 0.61 % at w_ρ = 1, 0.41 % at 100 and
   // 0.52 % at 1000 (mfp error 4.9 / 6.1 / 10.2 %); docs/fit_validation.md.
   double rho_weight = kDefaultRhoWeight;
+  // Error(kInvalidArgument) naming the field: rho_weight finite and > 0, a table given. The fitters
+  // (fit_material, prepare_database, the mixtures) and appearance_distance call it.
+  void validate() const;
 
   template <typename T>
   T rho(const T& albedo, const T& sigma_t_per_mm, double thickness_mm) const {
@@ -80,7 +83,8 @@ template <typename T>
 void appearance_residuals(const ForwardModel& model, const BandTarget& target, const T& albedo,
                           const T& sigma_t_per_mm, T* out) {
   const std::size_t n = target.r_mm.size();
-  out[n] = std::sqrt(model.rho_weight) * (model.rho(albedo, sigma_t_per_mm, target.thickness_mm) - T(target.rho));
+  out[n] =
+      std::sqrt(model.rho_weight) * (model.rho(albedo, sigma_t_per_mm, target.thickness_mm) - T(target.rho));
   if (n == 0) return;
   model.profile(albedo, sigma_t_per_mm, target.thickness_mm, target.r_mm, out);
   T mu(0.0);

@@ -36,6 +36,8 @@ struct PigmentSet {
   int index(const std::string& name) const;  // Error(kNotFound) naming it
   int base_index() const { return index(base); }
   // Full concentration vector (components order) from pigment fractions; the base gets 1 − sum.
+  // Error(kInvalidArgument) naming the pigment for a fraction outside [0, 1] (or NaN), and for
+  // fractions summing above 1 (a negative base); Error(kNotFound) for an unknown pigment.
   std::vector<double> concentration_vector(const std::map<std::string, double>& pigments) const;
   MixedParameters mix(const std::vector<double>& c, std::size_t band) const;
   void validate() const;

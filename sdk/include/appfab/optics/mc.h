@@ -29,7 +29,8 @@
 //   Determinism: photons are traced in fixed chunks of 16384, chunk k from its own random stream derived
 //   from (seed, k) (SplitMix64 -> xoshiro256++), and chunk tallies are merged in chunk order, so every
 //   result depends only on seed and photon count, never on the thread count (bit-identical).
-//   Errors: Error(kInvalidArgument) naming the field for any value out of range (validate()).
+//   Errors: Error(kInvalidArgument) naming the field for any value out of range (validate()), a
+//   photon count above kMaxMcPhotons included.
 #pragma once
 
 #include <cstdint>
@@ -58,8 +59,14 @@ struct McSource {
   void validate() const;
 };
 
+// The most photon packets one run may trace: about 6.5e5 photons per CPU second were measured
+// (albedo 0.9, semi-infinite: 2e6 photons in 3.1 s of user time), so 1e10 is some 4 CPU hours, the
+// longest run anyone waits for; its standard errors (~1e-5 relative) are below every use in appfab
+// (docs/conventions.md, "Work limits").
+inline constexpr std::uint64_t kMaxMcPhotons = 10000000000ULL;
+
 struct McOptions {
-  std::uint64_t photons = 100000;  // >= 1
+  std::uint64_t photons = 100000;  // [1, kMaxMcPhotons]
   std::uint64_t seed = 1;
   int threads = 0;         // 0 = all hardware threads; results never depend on it
   double r_max_mm = 10.0;  // > 0

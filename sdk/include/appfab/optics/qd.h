@@ -7,13 +7,13 @@
 //   (entry Fresnel not included; exit Fresnel included through the boundary constants C_phi, C_E).
 //   Multiple scattering only (the QD profile is proportional to albedo^2, single scattering is not
 //   included, as in d'Eon & Irving's decoupling). Its integral 2 pi ∫ R r dr is qd_total().
-//   Parameters are the spec's reduced ones (§3.3): albedo in (0, 1), sigma_t_per_mm > 0 (reduced
-//   extinction), eta = n_medium / n_outside in (1/3, 3] (default silicone 1.41), thickness_mm > 0 or
-//   +infinity (semi-infinite). The slab has the same interface (eta) at top and bottom. r_mm >= 0.
-//   Templated on the scalar type so that ceres::Jet differentiates through it (albedo and
-//   sigma_t_per_mm may be Jets; eta, d and r are data). The vector overload evaluates many radii with
-//   one set of Gaussians (the expensive part) and is what a fitter should call.
-//   Errors: Error(kInvalidArgument) naming the parameter and value when out of range.
+//   Parameters are the spec's reduced ones (§3.3): albedo in (0, 1), sigma_t_per_mm in [1e-9, 1e9]
+//   (reduced extinction; detail::kQdMaxSigmaTPerMm), eta = n_medium / n_outside in (1/3, 3] (default
+//   silicone 1.41), thickness_mm > 0 or +infinity (semi-infinite). The slab has the same interface (eta) at
+//   top and bottom. r_mm >= 0. Templated on the scalar type so that ceres::Jet differentiates through it
+//   (albedo and sigma_t_per_mm may be Jets; eta, d and r are data). The vector overload evaluates many radii
+//   with one set of Gaussians (the expensive part) and is what a fitter should call. Errors:
+//   Error(kInvalidArgument) naming the parameter and value when out of range.
 //
 // Model (formulas from ../shared/notes/quantized-diffusion.md, cited by section; equations checked
 // there against the extended-source dipole, adding-doubling and MCML):
@@ -168,6 +168,9 @@ struct BoundaryConstants {
 };
 const BoundaryConstants& boundary_constants(double eta);
 
+// The extinction range the profile is evaluated in, 1/mm: mean free paths from 1 pm to 1000 km, far
+// beyond any material (the fitters stay in [1e-6, 1e6]); the arithmetic holds from 1e-100 to 1e100.
+constexpr double kQdMinSigmaTPerMm = 1e-9, kQdMaxSigmaTPerMm = 1e9;
 void validate_qd_arguments(double albedo, double sigma_t_per_mm, double eta, double thickness_mm);
 
 // Sum of the Gaussians (amplitude amp_i = weight_i / (2 pi v_i), exponent b_i = -1 / (2 v_i)) at

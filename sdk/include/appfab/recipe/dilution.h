@@ -22,7 +22,9 @@
 //   the spec's quoted 1 % bound is balance/a + balance/b). A final mix reports e per pigment.
 //   Errors: Error(kInvalidArgument) naming the option, recipe or pigment when an option is out of
 //   range, a recipe needs more than the master batch holds, or a weighing cannot reach
-//   min_weighing_g within sample_g.
+//   min_weighing_g within sample_g. Weights are bounded (kMaxWeightG): a plan weighs on a lab
+//   balance, and a sample of 1e308 g overflowed the mix weight to infinity, where the choice of
+//   level never ended. A pigment needing more than kMaxDilutionLevels halvings is refused too.
 #pragma once
 
 #include <map>
@@ -33,6 +35,12 @@
 #include "appfab/recipe/recipe.h"
 
 namespace appfab::recipe {
+
+// The heaviest sample, master batch or weighing a plan may name, grams (100 kg): §3.8 mixes 300 g
+// samples from 1 kg master batches on a ±0.05 g balance; past 100 kg the plan is no bench plan.
+inline constexpr double kMaxWeightG = 1e5;
+// The most halvings of one pigment's chain (5 % / 2^60 is 4e-20, far below drop_fraction's 1e-8).
+inline constexpr int kMaxDilutionLevels = 60;
 
 struct DilutionOptions {
   double sample_g = 300.0;         // cured weight of each final sample
