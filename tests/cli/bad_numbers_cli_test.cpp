@@ -247,10 +247,14 @@ TEST_F(BadNumbers, LensOptions) {
 // overflowed an int in the line placement and crashed (SIGSEGV); 1e-5 and a 1e-9 step-down ran
 // for minutes.
 TEST_F(BadNumbers, CamSteps) {
-  const std::vector<std::string> plan = {"cam",     "plan",   "--heightmap", at("flat.exr"), "--stock-mm",
-                                         "20,20,5", "--tool", "ball:1",      "--out",        at("t.nc")};
+  // cam plan on a 10 mm flat, with --stock-mm 20,20,5 and --tool ball:1 unless the case gives its own.
   auto with = [&](std::vector<std::string> extra) {
-    std::vector<std::string> a = plan;
+    std::vector<std::string> a = {"cam", "plan", "--heightmap", at("flat.exr"), "--out", at("t.nc")};
+    for (const std::string o : {"--stock-mm", "--tool"})
+      if (std::find(extra.begin(), extra.end(), o) == extra.end()) {
+        a.push_back(o);
+        a.push_back(o == "--tool" ? "ball:1" : "20,20,5");
+      }
     a.insert(a.end(), extra.begin(), extra.end());
     return a;
   };
