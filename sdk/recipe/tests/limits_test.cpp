@@ -9,12 +9,16 @@
 namespace appfab::recipe {
 namespace {
 
-std::string error_of_plan(const DilutionOptions& o) {
+Recipe make(const std::string& name, std::map<std::string, double> c) {
   Recipe r;
-  r.name = "r";
-  r.concentrations = {{"white", 0.0035}};
+  r.name = name;
+  r.concentrations = std::move(c);
+  return r;
+}
+
+std::string error_of_plan(const DilutionOptions& o) {
   try {
-    plan_dilutions({r}, o);
+    plan_dilutions({make("r", {{"white", 0.0035}})}, o);
   } catch (const Error& e) {
     return e.what();
   }
