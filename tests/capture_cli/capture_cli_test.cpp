@@ -129,8 +129,9 @@ TEST(CaptureCli, MeasureErrorsNameTheProblem) {
                    "--thickness-mm", "-2", "--out", tmp / "M.json"});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("--thickness-mm = '-2'"), std::string::npos) << r.err;
+  // A device without --program: a missing option, a usage error (docs/conventions.md: exit 2).
   r = run_command({appfab(), "capture", "--device", "usb:0", "--session", tmp / "s"});
-  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--device 'usb:0'"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(tmp / "M.json"));
 }
