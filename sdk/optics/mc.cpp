@@ -318,8 +318,10 @@ void McSource::validate() const {
 }
 
 void McOptions::validate() const {
-  require(photons >= 1 && photons <= kMaxMcPhotons, "McOptions.photons", double(photons),
-          "must be in [1, 1e10] (kMaxMcPhotons: longer runs are refused)");
+  // The count as given (as a double, 10000000001 would print as 1e+10).
+  require(photons >= 1 && photons <= kMaxMcPhotons,
+          "McOptions.photons = " + std::to_string(photons) +
+              ": must be in [1, 1e10] (kMaxMcPhotons: longer runs are refused)");
   require(threads >= 0 && threads <= 1024, "McOptions.threads", threads, "must be in [0, 1024] (0 = all)");
   require(std::isfinite(r_max_mm) && r_max_mm > 0, "McOptions.r_max_mm", r_max_mm, "must be > 0");
   require(r_bins >= 1 && r_bins <= 100000, "McOptions.r_bins", r_bins, "must be in [1, 100000]");
