@@ -14,8 +14,9 @@
 namespace appfab::fit {
 
 void SynthOptions::validate() const {
-  require(photons >= 1000 && photons <= optics::kMaxMcPhotons, "photons", static_cast<double>(photons),
-          "must be in [1000, 1e10] (the Monte Carlo limit, optics/mc.h)");
+  require(photons >= 1000 && photons <= optics::kMaxMcPhotons,
+          "photons = " + std::to_string(photons) +
+              ": must be in [1000, 1e10] (the Monte Carlo limit, optics/mc.h)");
   require(threads >= 0 && threads <= 1024, "threads", threads, "must be in [0, 1024] (0 = all)");
   require(std::isfinite(source_radius_mm) && source_radius_mm > 0, "source_radius_mm", source_radius_mm,
           "must be > 0");
