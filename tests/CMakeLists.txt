@@ -50,3 +50,9 @@ add_dependencies(cam_routes_cli_tests appfab)
 target_compile_definitions(cam_routes_cli_tests PRIVATE APPFAB_TEST_DATA_DIR="${APPFAB_DATA_DIR}")
 
 add_subdirectory(fuzz)
+
+# Hostile numbers per command family (exit codes, messages naming the option; docs/conventions.md).
+appfab_add_test(bad_numbers_cli_tests SOURCES cli/bad_numbers_cli_test.cpp
+  LIBS appfab_test_support nlohmann_json::nlohmann_json)
+add_dependencies(bad_numbers_cli_tests appfab)
+target_compile_definitions(bad_numbers_cli_tests PRIVATE APPFAB_TEST_DATA_DIR="${APPFAB_DATA_DIR}")

@@ -9,6 +9,7 @@
 #include "appfab/io/measurement.h"
 #include "appfab/recipe/recipe.h"
 #include "cli.h"
+#include "numbers.h"
 #include "outputs.h"
 
 namespace appfab::cli {
@@ -92,7 +93,8 @@ void register_bench(CLI::App& app, Globals&) {
   database->add_option("--thickness-mm", d_thickness, "Sample thickness, mm")->capture_default_str();
   add_synth_options(database, d_opts);
   database->callback([] {
-    require(d_targets <= 0 || !d_targets_dir.empty(), "--targets needs --targets-dir");
+    if (d_targets > 0 && d_targets_dir.empty()) usage_error("bench database: --targets needs --targets-dir");
+    require(d_targets >= 0 && d_targets <= 10000, "--targets", d_targets, "must be in [0, 10000]");
     const fit::PigmentSet s = pigments_or_table(d_pigments);
     const Database db = fit::synthesize_database(s, fit::design_database(s), d_thickness, d_opts);
     OutputFiles written;  // the database and its targets, or nothing

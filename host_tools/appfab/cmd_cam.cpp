@@ -12,29 +12,14 @@
 #include "appfab/core/error.h"
 #include "appfab/io/heightmap.h"
 #include "cli.h"
+#include "numbers.h"
 #include "outputs.h"
 
 namespace appfab::cli {
 namespace {
 
 std::vector<double> parse_triple(const std::string& s, const std::string& name) {
-  std::vector<double> v;
-  std::stringstream in(s);
-  std::string part;
-  while (std::getline(in, part, ',')) {
-    std::size_t used = 0;
-    double d = 0;
-    try {
-      d = std::stod(part, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != part.size())
-      throw Error(ErrorCode::kInvalidArgument, name + " = '" + s + "': expected X,Y,Z in mm");
-    v.push_back(d);
-  }
-  if (v.size() != 3) throw Error(ErrorCode::kInvalidArgument, name + " = '" + s + "': expected X,Y,Z in mm");
-  return v;
+  return parse_numbers(s, name + " (X,Y,Z in mm)", 3);
 }
 
 std::string lens_json_path(const std::string& lens) {
@@ -71,7 +56,7 @@ struct VerifyArgs {
 
 void run_plan(const PlanArgs& a) {
   const int inputs = !a.lens.empty() + !a.stl.empty() + !a.heightmap.empty();
-  if (inputs != 1) throw Error(ErrorCode::kInvalidArgument, "give exactly one of --lens, --stl, --heightmap");
+  if (inputs != 1) usage_error("cam plan: give exactly one of --lens, --stl, --heightmap");
   const std::string input = !a.lens.empty() ? design_path(a.lens) : !a.stl.empty() ? a.stl : a.heightmap;
   const cam::Surface surface = cam::load_surface(input, a.stl_pixel_mm, a.stl_pixel_mm);
   const cam::Machine machine = cam::load_machine(a.machine);

@@ -11,6 +11,7 @@
 #include <optional>
 
 #include "appfab/core/error.h"
+#include "appfab/core/paths.h"
 
 namespace appfab::cli {
 namespace fs = std::filesystem;
@@ -193,7 +194,7 @@ const std::string& OutputFiles::file(const std::string& path) {
   return path;
 }
 
-const std::string& OutputFiles::folder(const std::string& path) {
+const std::string& OutputFiles::folder(const std::string& path, std::string_view what) {
   if (path.empty()) return path;
   // The missing ancestors, outermost first: the outermost one created is what a failure removes.
   fs::path p = fs::absolute(fs::path(path).lexically_normal());
@@ -203,9 +204,7 @@ const std::string& OutputFiles::folder(const std::string& path) {
     if (fs::exists(q, ec)) break;
     first_missing = q;
   }
-  std::error_code ec;
-  fs::create_directories(p, ec);
-  if (ec) throw Error(ErrorCode::kIo, "cannot create folder " + in_quotes(path) + ": " + ec.message());
+  make_directories(p.string(), what.empty() ? std::string_view(path) : what);
   if (!first_missing.empty()) folders_.push_back(first_missing);
   return path;
 }
@@ -229,8 +228,7 @@ StagedFolder::StagedFolder(const std::string& out, const std::string& option, co
   remove_stale_temporaries(out_);
   staged_ = out_ + ".tmp." + std::to_string(::getpid());
   fs::remove_all(staged_, ec);
-  fs::create_directories(staged_, ec);
-  if (ec) throw Error(ErrorCode::kIo, "cannot create folder " + in_quotes(staged_) + ": " + ec.message());
+  make_directories(staged_, option);
 }
 
 StagedFolder::~StagedFolder() {

@@ -23,6 +23,7 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace appfab::cli {
@@ -48,7 +49,8 @@ class OutputFiles {
   // Call before writing `path`: it is removed should the command fail.
   const std::string& file(const std::string& path);
   // Creates `path` (and its missing parents); those it created are removed should the command fail.
-  const std::string& folder(const std::string& path);
+  // A folder that cannot be made is an Error(kIo) naming `what` (the option; default: the path).
+  const std::string& folder(const std::string& path, std::string_view what = {});
   void commit() { committed_ = true; }
 
  private:

@@ -9,9 +9,9 @@
 #include <cmath>
 #include <mutex>
 
+#include "appfab/core/parallel.h"
 #include "appfab/core/progress.h"
 #include "mix_cost.h"
-#include "appfab/core/parallel.h"
 
 namespace appfab::fit {
 namespace {
@@ -141,6 +141,7 @@ void PigmentFitOptions::validate() const {
 
 PreparedDatabase prepare_database(const ForwardModel& model, const Database& db,
                                   const SingleFitOptions& options) {
+  model.validate();
   db.validate();
   model.validate();
   for (const auto& s : db.samples) model.check_measurement(s.measurement, "database sample '" + s.name + "'");

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "appfab/core/paths.h"
 #include "appfab/core/progress.h"
 #include "appfab/io/atomic_file.h"
 #include "appfab/io/plot.h"
@@ -172,7 +173,7 @@ StudyResult run_study(const PigmentSet& truth, const StudyOptions& o) {
 
 void write_study_report(const StudyResult& r, const StudyOptions& o, const std::string& folder,
                         const std::string& command) {
-  std::filesystem::create_directories(folder);
+  make_directories(folder, "study report folder");
   auto mean = [&](auto get) {
     double s = 0;
     for (const auto& t : r.targets) s += get(t);
