@@ -27,7 +27,8 @@ void ForwardModel::validate() const {
        << " (take the model from ForwardModel::at_eta)";
     throw Error(ErrorCode::kInvalidArgument, os.str());
   }
-  require(std::isfinite(rho_weight) && rho_weight > 0, "rho_weight", rho_weight, "must be > 0");
+  require(std::isfinite(rho_weight) && rho_weight > 0, "rho_weight", rho_weight,
+          "must be a finite number > 0");
 }
 
 void ForwardModel::check_measurement(const Measurement& m, const std::string& what) const {
@@ -98,12 +99,6 @@ BandTarget make_band_target(const Measurement& m, std::size_t band, std::array<d
     t.target_cbrt_sigma[i] = t.target_cbrt[i] * sy[i] / (3 * y[i]);  // d(y^(1/3)) = y^(1/3) dy / (3y)
   }
   return t;
-}
-
-void ForwardModel::validate() const {
-  require(rho_table != nullptr, "ForwardModel: no rho table");
-  require(std::isfinite(rho_weight) && rho_weight > 0, "rho_weight", rho_weight,
-          "must be a finite number > 0");
 }
 
 Distance appearance_distance(const ForwardModel& model, const BandTarget& target, double albedo,

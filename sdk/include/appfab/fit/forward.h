@@ -56,13 +56,13 @@ struct ForwardModel {
   // photons, 4 targets) the replicas' mean relative ρ error was 0.61 % at w_ρ = 1, 0.41 % at 100 and
   // 0.52 % at 1000 (mfp error 4.9 / 6.1 / 10.2 %); docs/fit_validation.md.
   double rho_weight = kDefaultRhoWeight;
-  // Error(kInvalidArgument) naming the field: rho_weight finite and > 0, a table given. The fitters
-  // (fit_material, prepare_database, the mixtures) and appearance_distance call it.
+  // Error(kInvalidArgument) naming the field: rho_weight finite and > 0, a table given, eta in (1, 3]
+  // and the table's index equal to eta. The fitters (fit_material, prepare_database, the mixtures)
+  // and appearance_distance call it.
   void validate() const;
 
   // The model for samples of relative index eta in (1, 3]: ρ from optics::RhoTable::for_eta(eta).
   static ForwardModel at_eta(double eta);
-  void validate() const;
   // Throws naming `what` (the measurement) when its eta is not the model's.
   void check_measurement(const Measurement& m, const std::string& what) const;
 
