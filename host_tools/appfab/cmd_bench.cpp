@@ -139,7 +139,7 @@ void register_bench(CLI::App& app, Globals&) {
   validate->callback([] {
     v_opts.local = !v_no_local;
     OutputFiles written;  // a folder this run creates goes again should it fail
-    written.folder(v_out);
+    written.folder(v_out, "--out");
     const fit::StudyResult r = fit::run_study(fit::table_a3_pigments(), v_opts);
     char rho_weight[32];
     std::snprintf(rho_weight, sizeof rho_weight, "%g", v_opts.rho_weight);

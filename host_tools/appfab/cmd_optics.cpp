@@ -254,7 +254,7 @@ void register_optics(CLI::App& app, Globals&) {
       o.out_dir = out;
       o.photons = photons;
       OutputFiles written;  // a folder this run creates goes again should it fail
-      written.folder(out);
+      written.folder(out, "--out");
       const nlohmann::json doc = optics::run_validation(o);
       written.commit();
       if (json) {

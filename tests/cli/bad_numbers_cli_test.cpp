@@ -315,7 +315,7 @@ TEST_F(BadNumbers, OutputFoldersTheSystemRefuses) {
        {"--out", "cannot create"}},
       {{"optics", "validate", "--photons", "1000", "--out", at("a_file") + "/v"},
        1,
-       {"out_dir", "cannot create"}},
+       {"--out", "cannot create"}},
   };
   for (const auto& c : cases) expect_case(c);
 }

@@ -249,7 +249,7 @@ TEST(Leftovers, FailedBenchDatabaseLeavesNoDatabase) {
   const TempDir dir("appfab_leftover_db");
   const auto r = run_command({bin_path("appfab"), "-q", "bench", "database", "--photons", "2000", "--out",
                               dir / "db.json", "--targets", "2"});  // --targets without --targets-dir
-  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_EQ(r.exit_code, 2) << r.err;  // a missing option is a usage error (docs/conventions.md)
   EXPECT_NE(r.err.find("--targets-dir"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "db.json"));
 }
