@@ -126,7 +126,7 @@ fw::Program program_from_json(const json& doc, const std::string& src, const fw:
     s.level = static_cast<std::uint16_t>(get_uint(j, "level", where, src, 65535));
     s.warmup_us = static_cast<std::uint32_t>(get_uint(j, "warmup_us", where, src, 0xFFFFFFFFu, 0));
     s.gap_us = static_cast<std::uint32_t>(get_uint(j, "gap_us", where, src, 0xFFFFFFFFu, 0));
-    const std::string trig = j.value("trigger", std::string("hardware"));
+    const std::string trig = json_string_or(j, "trigger", "hardware", src, where.substr(0, where.size() - 1));
     if (trig == "hardware") {
       s.trigger_mode = static_cast<std::uint8_t>(fw::TriggerMode::kHardware);
     } else if (trig == "frame_window") {

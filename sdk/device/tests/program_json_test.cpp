@@ -86,6 +86,9 @@ TEST(ProgramJson, StructuralFaultsAreFormatErrors) {
       {"/steps/0/level", -1, "'steps[0].level' = -1: must be >= 0"},
       {"/steps/0/colour", "red", "unknown field 'steps[0].colour'"},
       {"/steps/0/exposures_us", 5, "'steps[0].exposures_us' must be an array"},
+      // A number where the trigger's name belongs (found by fuzz_program): a format error naming
+      // the field, never the JSON library's own type error.
+      {"/steps/0/trigger", 2, "field 'steps[0].trigger' must be a string"},
   };
   for (const auto& c : cases) {
     json doc = example();
