@@ -49,6 +49,11 @@ appfab_add_test(cam_routes_cli_tests SOURCES cam/cam_routes_cli_test.cpp
 add_dependencies(cam_routes_cli_tests appfab)
 target_compile_definitions(cam_routes_cli_tests PRIVATE APPFAB_TEST_DATA_DIR="${APPFAB_DATA_DIR}")
 
+# `appfab cam plan|verify` show the defaults of the options their flags are bound to.
+appfab_add_test(cam_defaults_cli_tests SOURCES cam/cam_defaults_cli_test.cpp
+  LIBS appfab_test_support appfab::cam LABELS cam)
+add_dependencies(cam_defaults_cli_tests appfab)
+
 add_subdirectory(fuzz)
 
 # Hostile numbers per command family (exit codes, messages naming the option; docs/conventions.md).

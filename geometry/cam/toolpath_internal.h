@@ -1,13 +1,20 @@
-// Internal to geometry/cam (not installed): the planner's pieces that toolpath.cpp and roughing.cpp
-// share. Contract: as in appfab/cam/toolpath.h; every function here is defined in toolpath.cpp
-// except plan_roughing (roughing.cpp).
+// Internal to geometry/cam (not installed): the planner's phases and the pieces that toolpath.cpp,
+// roughing.cpp and finishing.cpp share. Contract: as in appfab/cam/toolpath.h; every function here
+// is defined in toolpath.cpp except plan_roughing (roughing.cpp) and FinishingReach and
+// plan_finishing (finishing.cpp).
+//
+// plan_toolpath's phases, in order: check_job (every check, before any toolpoint is computed),
+// make_setup, FinishingReach (the finishing tool's drop-cutter; refuses a feature it cannot reach),
+// plan_roughing, plan_finishing, summarize.
 #pragma once
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <utility>
 #include <vector>
 
+#include "appfab/cam/cusp_fill.h"
 #include "appfab/cam/dropcutter.h"
 #include "appfab/cam/toolpath.h"
 
@@ -72,9 +79,19 @@ struct Snap {
   }
 };
 
-// Inserts a step (across at the higher height, then down; or up, then across) between neighbouring
-// toolpoints whose heights differ by more than the tool's profile allows (toolpath.cpp).
+// The steepest the tip height can change along a line without a cliff: the tool profile's slope
+// short of its rim (a V-bit's cone, a ball near its equator; 0 for a flat end).
+double profile_slope(const Tool& tool);
+// Whether the tip height may fall off a cliff between neighbouring toolpoints a and b: their
+// heights differ by more than the tool's profile allows over their XY distance, plus tol_mm.
+bool is_cliff(const Tool& tool, const Move& a, const Move& b, double tol_mm);
+// The corner of the step between a and b: across at the higher height, then down (or up, then
+// across).
+Move step_corner(const Move& a, const Move& b);
+// Inserts a step_corner between neighbouring toolpoints where is_cliff (toolpath.cpp).
 std::vector<Move> step_cliffs(const DropCutter& dc, const std::vector<Move>& pts, double tol_mm);
+// A length as a user writes one (6 significant digits), for messages.
+std::string fmt(double v);
 
 // The lowest tip height at which the finishing V-bit meets no stock above its cone: the highest
 // stock the roughing can have left within its radius, less the cone (less chord_tol_mm, which the
@@ -99,5 +116,46 @@ struct ShankGuard {
 // finishing tool, `guard` (when given) is filled for the finishing region (the map grown by R).
 Operation plan_roughing(const HeightMap& design, const PlanOptions& opt, const Snap& snap, const Region& reg,
                         double z_top, double zmin, double safe_z, PlanSummary& summary, ShankGuard* guard);
+
+// A job that check_job has accepted: the map the drop-cutter works on and the frame every operation
+// works in (model frame, mm).
+struct Job {
+  HeightMap design;                 // the planning map: the design, refined until the tool dips <= max_dip_mm
+  double zmin_mm = 0, zmax_mm = 0;  // its height range
+  double z_bottom_mm = 0, z_top_mm = 0;     // the stock: bottom at min(0, zmin), top at bottom + stock z
+  double safe_z_mm = 0;                     // stock top + safe clearance
+  Region footprint{0, 0, 0, 0};             // the design's footprint
+  double centre_x_mm = 0, centre_y_mm = 0;  // its centre, where the stock's footprint is centred
+  double stock_x0_mm = 0, stock_y0_mm = 0;  // the stock footprint's min corner
+};
+
+// Every check of toolpath.h's contract (options, machine steps, work limits, tool against pixel,
+// feeds, stock, Z travel, a V-bit's cone), in that order; Error(kInvalidArgument) naming the value.
+Job check_job(const HeightMap& design, const Machine& machine, const PlanOptions& opt);
+// The set-up written with the toolpath (origin, stock, offsets, safe Z).
+Setup make_setup(const Job& job, const PlanOptions& opt);
+// The region of tool centres the roughing clears.
+Region roughing_region(const Job& job, const PlanOptions& opt);
+// Toolpoints, estimated minutes and the bounds (output frame) of plan.operations.
+void summarize(Plan& plan);
+
+struct Residual {
+  double max_mm = 0, x_mm = 0, y_mm = 0;
+};
+
+// The finishing tool on the planning map (finishing.cpp): its drop-cutter, the best surface it can
+// leave (cusp_fill.h) and the largest residual it leaves where it cannot reach; the constructor
+// throws Error(kInvalidArgument) naming the place when that is more than reach_tol_mm.
+struct FinishingReach {
+  FinishingReach(const Job& job, const PlanOptions& opt);
+  DropCutter dc;
+  ReachEnvelope env;
+  Residual unreached;
+};
+
+// The finishing operation (finishing.cpp): raster lines, their links and the cusp fill; counts up
+// summary.points_before_simplify and cusp_fill_segments and sets max_gouge_mm and cusp_excess_mm.
+Operation plan_finishing(const Job& job, const FinishingReach& reach, const PlanOptions& opt,
+                         const Snap& snap, const ShankGuard& guard, PlanSummary& summary);
 
 }  // namespace appfab::cam::detail

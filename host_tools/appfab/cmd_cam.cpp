@@ -40,44 +40,39 @@ std::vector<std::string> design_files(const std::string& value) {
   return {path, (std::filesystem::path(path).parent_path() / "report.json").string()};
 }
 
+// Flags bind straight into the library's options (cam::PlanOptions, cam::VerifyOptions), so every
+// default lives in one header; only what needs parsing (tool specs, X,Y,Z, names) is text here.
 struct PlanArgs {
-  std::string lens, stl, heightmap, machine = "roland-egx600", tool = "vbit:30:0.1", rough_tool, stock,
-                                    origin = "stock-corner", format, out, raster = "x", job = "appfab-cam";
-  double stepover_mm = 0.2, stl_pixel_mm = 0.05, stepdown_mm = 2.0, allowance_mm = 0.3, clamp_mm = 0,
-         chord_tol_mm = 0.002, reach_tol_mm = 0.1, safe_mm = 5.0;
-  bool json = false, no_cusp_fill = false;
-};
-
-struct VerifyArgs {
-  std::string toolpath, machine = "roland-egx600", tool, rough_tool, against, png;
-  double gouge_tol_mm = 0.01, stl_pixel_mm = 0.05;
+  cam::PlanOptions o;
+  std::string lens, stl, heightmap, machine = cam::kDefaultMachine, tool = cam::kDefaultFinishingTool,
+                                    rough_tool, stock, origin = cam::origin_name(o.origin), format, out,
+                                    raster = cam::raster_name(o.raster);
+  double stl_pixel_mm = cam::kDefaultSurfacePixelMm;
   bool json = false;
 };
 
-void run_plan(const PlanArgs& a) {
+struct VerifyArgs {
+  cam::VerifyOptions o;
+  std::string toolpath, machine = cam::kDefaultMachine, tool, rough_tool, against, png;
+  double stl_pixel_mm = cam::kDefaultSurfacePixelMm;
+  bool json = false;
+};
+
+void run_plan(PlanArgs& a) {
   const int inputs = !a.lens.empty() + !a.stl.empty() + !a.heightmap.empty();
   if (inputs != 1) usage_error("cam plan: give exactly one of --lens, --stl, --heightmap");
   const std::string input = !a.lens.empty() ? design_path(a.lens) : !a.stl.empty() ? a.stl : a.heightmap;
   const cam::Surface surface = cam::load_surface(input, a.stl_pixel_mm, a.stl_pixel_mm);
   const cam::Machine machine = cam::load_machine(a.machine);
-  cam::PlanOptions o;
-  o.job = a.job;
+  cam::PlanOptions& o = a.o;
   o.tool = cam::parse_tool(a.tool);
   if (!a.rough_tool.empty()) {
     o.rough = true;
     o.rough_tool = cam::parse_tool(a.rough_tool);
   }
-  o.stepover_mm = a.stepover_mm;
-  o.stepdown_mm = a.stepdown_mm;
-  o.allowance_mm = a.allowance_mm;
-  o.chord_tol_mm = a.chord_tol_mm;
-  o.reach_tol_mm = a.reach_tol_mm;
   o.raster = cam::parse_raster(a.raster);
-  o.cusp_fill = !a.no_cusp_fill;
   const auto s = parse_triple(a.stock, "--stock-mm");
   o.stock.x_mm = s[0], o.stock.y_mm = s[1], o.stock.z_mm = s[2];
-  o.stock.clamp_margin_mm = a.clamp_mm;
-  o.stock.safe_clearance_mm = a.safe_mm;
   o.origin = cam::parse_origin(a.origin);
   cam::Language lang = machine.language;
   if (a.format == "rml")
@@ -91,7 +86,7 @@ void run_plan(const PlanArgs& a) {
                 "--format = '" + a.format + "': machine '" + machine.name + "' takes " +
                     (machine.language == cam::Language::kRml1 ? "rml" : "gcode") +
                     " only (its profile's 'language')");
-  o.output_step_mm = lang == cam::Language::kRml1 ? 0.01 : 0.001;
+  o.output_step_mm = cam::output_step_mm(lang);
   const cam::Plan plan = cam::plan_toolpath(surface.map, machine, o);
   cam::write_plan(plan, a.out, lang);
   auto doc = cam::summary_json(plan);
@@ -111,12 +106,10 @@ void run_plan(const PlanArgs& a) {
 void run_verify(const VerifyArgs& a) {
   const cam::Surface design = cam::load_surface(design_path(a.against), a.stl_pixel_mm, a.stl_pixel_mm);
   const cam::Machine machine = cam::load_machine(a.machine);
-  cam::VerifyOptions vo;
-  vo.gouge_tol_mm = a.gouge_tol_mm;
   std::vector<std::string> tools;
   if (!a.rough_tool.empty()) tools.push_back(a.rough_tool);
   tools.push_back(a.tool);
-  const auto rep = cam::verify_toolpath(a.toolpath, machine, tools, design.map, vo);
+  const auto rep = cam::verify_toolpath(a.toolpath, machine, tools, design.map, a.o);
   const std::string png = a.png.empty() ? a.toolpath + ".verify.png" : a.png;
   cam::write_verify_png(png, rep);
   nlohmann::json doc = {
@@ -171,7 +164,7 @@ void register_cam(CLI::App& app, Globals&) {
   plan->add_option("--tool", p.tool, "Finishing tool: vbit:<deg>:<tip mm>[:<dia mm>] | ball:<mm> | flat:<mm>")
       ->capture_default_str();
   plan->add_option("--rough-tool", p.rough_tool, "Roughing flat end mill, flat:<mm> (default: no roughing)");
-  plan->add_option("--stepover-mm", p.stepover_mm, "Finishing step-over (mm)")->capture_default_str();
+  plan->add_option("--stepover-mm", p.o.stepover_mm, "Finishing step-over (mm)")->capture_default_str();
   plan->add_option("--stock-mm", p.stock, "Stock block X,Y,Z (mm)")->required();
   plan->add_option("--origin", p.origin, "model | stock-corner | stock-centre")->capture_default_str();
   plan->add_option("--format", p.format, "rml | gcode (default: the machine's language)");
@@ -179,23 +172,27 @@ void register_cam(CLI::App& app, Globals&) {
       plan->add_option("--out", p.out, "Toolpath file to write (its summary goes to <out>.json)")->required(),
       {".json"});
   plan->add_option("--raster", p.raster, "Finishing raster direction: x | y | both")->capture_default_str();
-  plan->add_flag("--no-cusp-fill", p.no_cusp_fill,
-                 "No extra finishing segments where the raster leaves more than the scallop above the "
-                 "reachable surface");
-  plan->add_option("--stepdown-mm", p.stepdown_mm, "Roughing layer depth (mm)")->capture_default_str();
-  plan->add_option("--allowance-mm", p.allowance_mm, "Roughing stock allowance (mm)")->capture_default_str();
-  plan->add_option("--clamp-margin-mm", p.clamp_mm, "Band along the stock sides kept free for clamps (mm)")
+  plan->add_flag_callback(
+      "--no-cusp-fill", [] { p.o.cusp_fill = false; },
+      "No extra finishing segments where the raster leaves more than the scallop above the "
+      "reachable surface");
+  plan->add_option("--stepdown-mm", p.o.stepdown_mm, "Roughing layer depth (mm)")->capture_default_str();
+  plan->add_option("--allowance-mm", p.o.allowance_mm, "Roughing stock allowance (mm)")
       ->capture_default_str();
-  plan->add_option("--safe-clearance-mm", p.safe_mm, "Safe Z above the stock top (mm)")
+  plan->add_option("--clamp-margin-mm", p.o.stock.clamp_margin_mm,
+                   "Band along the stock sides kept free for clamps (mm)")
       ->capture_default_str();
-  plan->add_option("--chord-tol-mm", p.chord_tol_mm, "Collinear-point simplification tolerance (mm)")
+  plan->add_option("--safe-clearance-mm", p.o.stock.safe_clearance_mm, "Safe Z above the stock top (mm)")
       ->capture_default_str();
-  plan->add_option("--reach-tol-mm", p.reach_tol_mm, "Material the tool may leave where it cannot reach (mm)")
+  plan->add_option("--chord-tol-mm", p.o.chord_tol_mm, "Collinear-point simplification tolerance (mm)")
+      ->capture_default_str();
+  plan->add_option("--reach-tol-mm", p.o.reach_tol_mm,
+                   "Material the tool may leave where it cannot reach (mm)")
       ->capture_default_str();
   plan->add_option("--stl-pixel-mm", p.stl_pixel_mm,
                    "Height-map pixel when rasterising an STL or resampling a lens (mm)")
       ->capture_default_str();
-  plan->add_option("--job", p.job, "Job name for the header")->capture_default_str();
+  plan->add_option("--job", p.o.job, "Job name for the header")->capture_default_str();
   add_json_flag(plan, p.json);
   plan->callback([] { run_plan(p); });
 
@@ -258,7 +255,7 @@ void register_cam(CLI::App& app, Globals&) {
   reads(ver->add_option("--against", v.against, "Design: lens directory or lens.json, .stl or .exr")
             ->required(),
         design_files);
-  ver->add_option("--gouge-tol-mm", v.gouge_tol_mm, "Largest allowed gouge below the design (mm)")
+  ver->add_option("--gouge-tol-mm", v.o.gouge_tol_mm, "Largest allowed gouge below the design (mm)")
       ->capture_default_str();
   ver->add_option("--stl-pixel-mm", v.stl_pixel_mm,
                   "Height-map pixel when rasterising an STL or resampling a lens (mm)")

@@ -34,7 +34,10 @@ struct Surface {
 // lens.json surfaces (a triangulated height field whose vertices are the EXR's samples) are
 // refined (refine_triangulated) to lens_pixel_mm or finer when coarser; EXR inputs are used as
 // they are.
-Surface load_surface(const std::string& path, double stl_pixel_mm = 0.05, double lens_pixel_mm = 0.05);
+// The height-map pixel an STL is rasterised to and a lens.json surface refined to by default (mm).
+inline constexpr double kDefaultSurfacePixelMm = 0.05;
+Surface load_surface(const std::string& path, double stl_pixel_mm = kDefaultSurfacePixelMm,
+                     double lens_pixel_mm = kDefaultSurfacePixelMm);
 
 // The piecewise-linear surface through a height map's samples, each cell split into two triangles
 // by the diagonal from sample (i, j+1) to (i+1, j) (the lens surface's triangles, lens/surface.h),

@@ -15,7 +15,7 @@
 //   sideways (a flat tool of radius R + pixel / 2 lifted by the allowance); with a V-bit
 //   finishing tool, no vertical allowance where the V-bit could meet it above its cone (a tall
 //   wall's rim), and finishing toolpoints are lifted where the roughing may have left stock above
-//   the V-bit's cone within its radius (no shank rub). Finishing: raster lines
+//   the V-bit's cone within its radius (no shank rub). Finishing (finishing.cpp): raster lines
 //   in X, Y or both at `stepover_mm`, toolpoints every pixel / ceil(pixel / 0.01 mm) along each
 //   line on the output's coordinate grid, tip heights from the exact drop-cutter (dropcutter.h);
 //   each line's points are simplified (a point is dropped when the chord that replaces it passes
@@ -69,6 +69,17 @@ enum class Raster { kX, kY, kBoth };
 Origin parse_origin(const std::string& s);  // "model", "stock-corner", "stock-centre"
 std::string origin_name(Origin o);
 Raster parse_raster(const std::string& s);  // "x", "y", "both"
+std::string raster_name(Raster r);
+
+// What a job uses when it names no machine profile (load_machine) or finishing tool (parse_tool):
+// the Roland EGX-600 and a 30-degree V-bit with a 0.1 mm tip flat (its cutting diameter from
+// data/cam/tools.json). The `appfab cam` commands' defaults.
+inline constexpr const char* kDefaultMachine = "roland-egx600";
+inline constexpr const char* kDefaultFinishingTool = "vbit:30:0.1";
+
+// The coordinate step of a toolpath language as post.h writes it (PlanOptions::output_step_mm):
+// RML-1 0.01 mm (integer coordinates in 1/100 mm), G-code 0.001 mm (3 decimals).
+double output_step_mm(Language language);
 
 struct Stock {
   double x_mm = 0, y_mm = 0, z_mm = 0;
