@@ -1,7 +1,7 @@
 # cam: machine and tool profiles, drop-cutter, roughing/finishing, RML-1 and G-code, verifier.
 appfab_add_library(cam
   SOURCES tool.cpp machine.cpp surface.cpp dropcutter.cpp cusp_fill.cpp toolpath.cpp roughing.cpp finishing.cpp
-          post.cpp verify.cpp
+          post.cpp parse_toolpath.cpp verify.cpp
   PUBLIC_LIBS appfab::io nlohmann_json::nlohmann_json
   INCLUDE_DIR ${APPFAB_GEOMETRY_INCLUDE_DIR})
 

@@ -30,254 +30,27 @@ std::string num(double v) {
   return o.str();
 }
 
-[[noreturn]] void bad(const std::string& what, int line, const std::string& why) {
-  throw Error(ErrorCode::kFormat, what + ":" + std::to_string(line) + ": " + why);
-}
-
-double parse_number(const std::string& s, const std::string& what, int line) {
-  std::size_t used = 0;
-  double v = 0;
-  try {
-    v = std::stod(s, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != s.size() || !std::isfinite(v)) bad(what, line, "bad number '" + s + "'");
-  return v;
-}
-
 }  // namespace
-
-// ---------------------------------------------------------------------------------------------
-// G-code (RS-274 subset).
-std::vector<ParsedMove> parse_gcode_text(const std::string& text, const std::string& what, ProgramEnd* end) {
-  std::vector<ParsedMove> out;
-  std::istringstream in(text);
-  std::string raw;
-  int line = 0, motion = -1;
-  bool absolute = true, ended = false;
-  double scale = 1.0;  // G21 mm; G20 inch
-  double x = 0, y = 0, z = 0, feed = 0, rpm = 0;
-  bool spindle = false;
-  int starts = 0, end_line = 0, last_line = 0;
-  while (std::getline(in, raw)) {
-    ++line;
-    std::string s;
-    int depth = 0;
-    for (char c : raw) {
-      if (c == '(')
-        ++depth;
-      else if (c == ')')
-        depth = std::max(0, depth - 1);
-      else if (c == ';' && depth == 0)
-        break;
-      else if (depth == 0 && !std::isspace(static_cast<unsigned char>(c)))
-        s += static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-    }
-    if (s.empty() || s == "%") continue;
-    if (ended) bad(what, line, "code after the program end (M2/M30)");
-    last_line = line;
-    std::map<char, double> words;
-    std::vector<int> gs, ms;
-    std::size_t k = 0;
-    if (s[0] == 'N') {  // line number
-      ++k;
-      while (k < s.size() && std::isdigit(static_cast<unsigned char>(s[k]))) ++k;
-    }
-    while (k < s.size()) {
-      const char letter = s[k++];
-      if (!std::isalpha(static_cast<unsigned char>(letter)))
-        bad(what, line, std::string("unexpected '") + letter + "'");
-      std::size_t e = k;
-      while (e < s.size() &&
-             (std::isdigit(static_cast<unsigned char>(s[e])) || s[e] == '.' || s[e] == '-' || s[e] == '+'))
-        ++e;
-      const double v = parse_number(s.substr(k, e - k), what, line);
-      k = e;
-      if (letter == 'G')
-        gs.push_back(static_cast<int>(std::lround(v * 10)));
-      else if (letter == 'M')
-        ms.push_back(static_cast<int>(std::lround(v)));
-      else if (std::string("XYZFS").find(letter) != std::string::npos) {
-        if (words.count(letter)) bad(what, line, std::string("word ") + letter + " twice");
-        words[letter] = v;
-      } else
-        bad(what, line, std::string("unsupported word '") + letter + "'");
-    }
-    for (int g : gs) {
-      switch (g) {
-        case 0: motion = 0; break;
-        case 10: motion = 1; break;
-        case 200: scale = 25.4; break;
-        case 210: scale = 1.0; break;
-        case 900: absolute = true; break;
-        case 910: absolute = false; break;
-        case 170:
-        case 940:
-        case 400:
-        case 490:
-        case 800: break;  // plane XY, feed per minute, no comp
-        default: bad(what, line, "unsupported G" + num(g / 10.0));
-      }
-    }
-    if (words.count('F')) {
-      feed = words['F'] * scale / 60.0;
-      if (feed <= 0) bad(what, line, "F must be > 0");
-    }
-    if (words.count('S')) rpm = words['S'];
-    for (int m : ms) {
-      switch (m) {
-        case 3:
-        case 4:
-          if (!spindle) ++starts;
-          spindle = true;
-          break;
-        case 5: spindle = false; break;
-        case 2:
-        case 30:
-          ended = true;
-          end_line = line;
-          spindle = false;  // RS-274: the program end stops the spindle
-          break;
-        case 6:
-        case 7:
-        case 8:
-        case 9: break;  // tool change (one tool per file), coolant
-        default: bad(what, line, "unsupported M" + std::to_string(m));
-      }
-    }
-    const bool has_axis = words.count('X') || words.count('Y') || words.count('Z');
-    if (!has_axis) continue;
-    if (motion < 0) bad(what, line, "axis words before any G0/G1");
-    auto axis = [&](char a, double cur) {
-      if (!words.count(a)) return cur;
-      return absolute ? words[a] * scale : cur + words[a] * scale;
-    };
-    x = axis('X', x), y = axis('Y', y), z = axis('Z', z);
-    if (motion == 1 && feed <= 0) bad(what, line, "G1 without a feed (F)");
-    out.push_back(
-        {motion == 0, x, y, z, motion == 0 ? 0.0 : feed, rpm, spindle, line, std::max(0, starts - 1)});
-  }
-  if (end) *end = {ended, end_line, spindle, starts, last_line};
-  return out;
-}
-
-// ---------------------------------------------------------------------------------------------
-// RML-1 (Roland RML-1 Programming Guideline: commands separated by ';' or the next command,
-// parameters separated by ',', coordinates in 1/100 mm).
-std::vector<ParsedMove> parse_rml_text(const std::string& text, const std::string& what, ProgramEnd* end) {
-  std::vector<ParsedMove> out;
-  std::size_t k = 0;
-  int line = 1;
-  double x = 0, y = 0, z = 0, v = 0, rpm = 0;
-  bool absolute = true, spindle = false, spindle_armed = false;
-  int starts = 0;
-  const double unit = 0.01;
-  auto skip = [&] {
-    while (k < text.size() && (static_cast<unsigned char>(text[k]) <= 0x20 || text[k] == ';')) {
-      if (text[k] == '\n') ++line;
-      ++k;
-    }
-  };
-  auto params = [&] {
-    std::vector<double> p;
-    while (true) {
-      while (k < text.size() && (text[k] == ' ' || text[k] == '\t')) ++k;
-      std::size_t e = k;
-      while (e < text.size() && (std::isdigit(static_cast<unsigned char>(text[e])) || text[e] == '.' ||
-                                 text[e] == '-' || text[e] == '+'))
-        ++e;
-      if (e == k) break;
-      p.push_back(parse_number(text.substr(k, e - k), what, line));
-      k = e;
-      if (k < text.size() && text[k] == ',')
-        ++k;
-      else
-        break;
-    }
-    return p;
-  };
-  auto move_to = [&](double nx, double ny, double nz) {
-    if (v <= 0) bad(what, line, "move before any speed (V)");
-    if (absolute)
-      x = nx, y = ny, z = nz;
-    else
-      x += nx, y += ny, z += nz;
-    if (spindle_armed && !spindle) spindle = true, ++starts;
-    out.push_back({false, x, y, z, v, rpm, spindle, line, std::max(0, starts - 1)});
-  };
-  int last_line = 0;
-  while (true) {
-    skip();
-    if (k >= text.size()) break;
-    last_line = line;
-    std::string cmd;
-    if (text[k] == '^') {
-      ++k;
-      if (k + 2 > text.size()) bad(what, line, "truncated ^ command");
-      cmd.assign(1, '^');
-      cmd.append(text, k, 2);
-      k += 2;
-    } else if (text[k] == '!') {
-      ++k;
-      if (k + 2 > text.size()) bad(what, line, "truncated ! command");
-      cmd.assign(1, '!');
-      cmd.append(text, k, 2);
-      k += 2;
-    } else {
-      cmd = text.substr(k, 1);
-      ++k;
-    }
-    std::transform(cmd.begin(), cmd.end(), cmd.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
-    const auto p = params();
-    if (cmd == "^IN") {
-      absolute = true, spindle = false, spindle_armed = false;
-    } else if (cmd == "^PA") {
-      absolute = true;
-    } else if (cmd == "^PR") {
-      absolute = false;
-    } else if (cmd == "V") {
-      if (p.size() != 1 || p[0] <= 0) bad(what, line, "V needs one speed > 0 (mm/s)");
-      v = p[0];
-    } else if (cmd == "!RC") {
-      if (p.size() != 1) bad(what, line, "!RC needs one parameter");
-      rpm = p[0];
-    } else if (cmd == "!MC") {
-      if (p.size() != 1) bad(what, line, "!MC needs one parameter");
-      spindle_armed = p[0] != 0;  // the motor starts with the next move
-      if (!spindle_armed) spindle = false;
-    } else if (cmd == "Z") {
-      if (p.empty() || p.size() % 3 != 0) bad(what, line, "Z needs x,y,z triples");
-      for (std::size_t q = 0; q < p.size(); q += 3) move_to(p[q] * unit, p[q + 1] * unit, p[q + 2] * unit);
-    } else if (cmd == "!ZM") {
-      if (p.size() != 1) bad(what, line, "!ZM needs one parameter");
-      move_to(absolute ? x : 0, absolute ? y : 0, p[0] * unit);
-    } else {
-      bad(what, line, "unsupported RML-1 command '" + cmd + "'");
-    }
-  }
-  if (end) *end = {false, 0, spindle || spindle_armed, starts, last_line};
-  return out;
-}
 
 // ---------------------------------------------------------------------------------------------
 double VerifierTool::height_at(double r) const {
   if (r > radius_mm) return std::numeric_limits<double>::infinity();
-  switch (kind) {
-    case 1: return radius_mm - std::sqrt(std::max(0.0, radius_mm * radius_mm - r * r));
-    case 2: return r <= tip_radius_mm ? 0.0 : (r - tip_radius_mm) * cone_slope;
-    default: return 0.0;
+  switch (shape) {
+    case Shape::kBall: return radius_mm - std::sqrt(std::max(0.0, radius_mm * radius_mm - r * r));
+    case Shape::kVBit: return r <= tip_radius_mm ? 0.0 : (r - tip_radius_mm) * cone_slope;
+    case Shape::kFlat: break;
   }
+  return 0.0;
 }
 
 double VerifierTool::reach_mm(double dz_mm) const {
   if (dz_mm <= 0) return -1.0;  // the tool surface is nowhere below the tip
-  switch (kind) {
-    case 1: return dz_mm >= radius_mm ? radius_mm : std::sqrt(dz_mm * (2 * radius_mm - dz_mm));
-    case 2: return std::min(radius_mm, tip_radius_mm + dz_mm / cone_slope);
-    default: return radius_mm;
+  switch (shape) {
+    case Shape::kBall: return dz_mm >= radius_mm ? radius_mm : std::sqrt(dz_mm * (2 * radius_mm - dz_mm));
+    case Shape::kVBit: return std::min(radius_mm, tip_radius_mm + dz_mm / cone_slope);
+    case Shape::kFlat: break;
   }
+  return radius_mm;
 }
 
 VerifierTool verifier_tool(const std::string& spec) {
@@ -285,14 +58,16 @@ VerifierTool verifier_tool(const std::string& spec) {
   std::stringstream ss(spec);
   std::string part;
   while (std::getline(ss, part, ':')) f.push_back(part);
-  auto val = [&](std::size_t i) { return parse_number(i < f.size() ? f[i] : "", "tool '" + spec + "'", 0); };
+  auto val = [&](std::size_t i) {
+    return parse_toolpath_number(i < f.size() ? f[i] : "", "tool '" + spec + "'", 0);
+  };
   VerifierTool t;
   if (!f.empty() && f[0] == "flat" && f.size() == 2) {
-    t.kind = 0, t.radius_mm = 0.5 * val(1);
+    t.shape = VerifierTool::Shape::kFlat, t.radius_mm = 0.5 * val(1);
   } else if (!f.empty() && f[0] == "ball" && f.size() == 2) {
-    t.kind = 1, t.radius_mm = 0.5 * val(1);
+    t.shape = VerifierTool::Shape::kBall, t.radius_mm = 0.5 * val(1);
   } else if (!f.empty() && f[0] == "vbit" && (f.size() == 3 || f.size() == 4)) {
-    t.kind = 2;
+    t.shape = VerifierTool::Shape::kVBit;
     const double angle = val(1);
     if (!(angle > 0 && angle < 180))
       throw Error(ErrorCode::kInvalidArgument, "tool '" + spec + "': angle must be in (0, 180)");
@@ -317,7 +92,8 @@ VerifierTool verifier_tool(const std::string& spec) {
   }
   if (!(t.radius_mm > 0) || t.tip_radius_mm < 0 || t.tip_radius_mm >= t.radius_mm)
     throw Error(ErrorCode::kInvalidArgument, "tool '" + spec + "': bad dimensions");
-  if (t.kind == 2) t.cutting_length_mm = (t.radius_mm - t.tip_radius_mm) * t.cone_slope;  // the cone
+  if (t.shape == VerifierTool::Shape::kVBit)
+    t.cutting_length_mm = (t.radius_mm - t.tip_radius_mm) * t.cone_slope;  // the cone
   return t;
 }
 
@@ -710,8 +486,10 @@ VerifyReport verify_toolpath(const std::string& path, const Machine& machine,
     for (auto& m : moves) m.rapid = m.feed_mm_per_s >= machine.rapid_xy_mm_per_s - 1e-9;
 
   VerifyReport rep;
-  auto violation = [&](const std::string& s) {
-    if (static_cast<int>(rep.violations.size()) < opt.max_violations_listed) rep.violations.push_back(s);
+  auto violation = [&](ViolationKind kind, int line, double value, const std::string& where,
+                       const std::string& message) {
+    if (static_cast<int>(rep.violations.size()) < opt.max_violations_listed)
+      rep.violations.push_back({kind, line, value, where, message});
     ++rep.violation_count;
   };
 
@@ -721,18 +499,22 @@ VerifyReport verify_toolpath(const std::string& path, const Machine& machine,
   const Language file_lang = is_rml ? Language::kRml1 : Language::kGcode;
   const auto lang_name = [](Language l) { return l == Language::kRml1 ? std::string("RML-1") : "G-code"; };
   if (file_lang != machine.language)
-    violation("'" + path + "' is " + lang_name(file_lang) + "; machine '" + machine.name + "' takes " +
-              lang_name(machine.language) + " only (its profile's 'language')");
+    violation(ViolationKind::kLanguage, 0, 0, "",
+              "'" + path + "' is " + lang_name(file_lang) + "; machine '" + machine.name + "' takes " +
+                  lang_name(machine.language) + " only (its profile's 'language')");
   if (!is_rml && !end.program_end)
-    violation("the program does not end: no M2/M30 after line " + std::to_string(end.last_line) +
-              " (a truncated file?)");
+    violation(ViolationKind::kNoProgramEnd, end.last_line, 0, "",
+              "the program does not end: no M2/M30 after line " + std::to_string(end.last_line) +
+                  " (a truncated file?)");
   if (end.spindle_on)
-    violation(std::string("the job ends with the spindle on (no ") + (is_rml ? "!MC0" : "M5/M2") +
-              " after line " + std::to_string(end.last_line) + "; a truncated file?)");
+    violation(ViolationKind::kSpindleOnAtEnd, end.last_line, 0, "",
+              std::string("the job ends with the spindle on (no ") + (is_rml ? "!MC0" : "M5/M2") +
+                  " after line " + std::to_string(end.last_line) + "; a truncated file?)");
   if (const auto planned = planned_operations(path); planned >= 0 && planned != end.operations)
-    violation("the file has " + std::to_string(end.operations) +
-              " operation(s) (spindle starts), its summary '" + path + ".json' lists " +
-              std::to_string(planned) + " (a truncated file?)");
+    violation(ViolationKind::kOperationCount, 0, end.operations, "",
+              "the file has " + std::to_string(end.operations) +
+                  " operation(s) (spindle starts), its summary '" + path + ".json' lists " +
+                  std::to_string(planned) + " (a truncated file?)");
 
   // The stock grid: aligned with the design samples, covering the stock footprint.
   const double p = design.pixel_mm;
@@ -743,8 +525,9 @@ VerifyReport verify_toolpath(const std::string& path, const Machine& machine,
   const int gnx = static_cast<int>(std::floor((su.stock_x0_mm + su.stock.x_mm - gx0) / p + 1e-9));
   const int gny = static_cast<int>(std::floor((su.stock_y0_mm + su.stock.y_mm - gy0) / p + 1e-9));
   if (gnx < design.nx || gny < design.ny || kx < 0 || ky < 0)
-    violation("the stock (" + num(su.stock.x_mm) + " x " + num(su.stock.y_mm) +
-              " mm) does not cover the design");
+    violation(
+        ViolationKind::kStockCoverage, 0, 0, "",
+        "the stock (" + num(su.stock.x_mm) + " x " + num(su.stock.y_mm) + " mm) does not cover the design");
   HeightMap stock(std::max(1, gnx), std::max(1, gny), p, gx0, gy0, static_cast<float>(z_top));
   DexelStock dexel(stock);
   const double sx1 = su.stock_x0_mm + su.stock.x_mm, sy1 = su.stock_y0_mm + su.stock.y_mm;
@@ -776,50 +559,64 @@ VerifyReport verify_toolpath(const std::string& path, const Machine& machine,
       rep.max_feed_mm_per_s = std::max(rep.max_feed_mm_per_s, m.feed_mm_per_s);
       if (m.feed_mm_per_s > machine.feed_xy_mm_per_s.max + 1e-9 ||
           m.feed_mm_per_s < machine.feed_xy_mm_per_s.min - 1e-9)
-        violation(at + ": feed " + num(m.feed_mm_per_s) + " mm/s outside the machine's [" +
-                  num(machine.feed_xy_mm_per_s.min) + ", " + num(machine.feed_xy_mm_per_s.max) + "] mm/s");
+        violation(ViolationKind::kFeed, m.line, m.feed_mm_per_s, "",
+                  at + ": feed " + num(m.feed_mm_per_s) + " mm/s outside the machine's [" +
+                      num(machine.feed_xy_mm_per_s.min) + ", " + num(machine.feed_xy_mm_per_s.max) +
+                      "] mm/s");
       if (vz > machine.feed_z_mm_per_s.max + 1e-9)
-        violation(at + ": Z speed " + num(vz) + " mm/s above the machine's " +
-                  num(machine.feed_z_mm_per_s.max) + " mm/s");
+        violation(ViolationKind::kZSpeed, m.line, vz, "",
+                  at + ": Z speed " + num(vz) + " mm/s above the machine's " +
+                      num(machine.feed_z_mm_per_s.max) + " mm/s");
       if (z < z_top && (std::min(x, cx) - R < su.stock_x0_mm - 1e-6 || std::max(x, cx) + R > sx1 + 1e-6 ||
                         std::min(y, cy) - R < su.stock_y0_mm - 1e-6 || std::max(y, cy) + R > sy1 + 1e-6))
-        violation(at + ": the tool leaves the stock footprint below the stock top (x " + num(m.x_mm) +
-                  ", y " + num(m.y_mm) + ")");
-      if (z < z_bot - 1e-6) violation(at + ": below the stock bottom (z " + num(m.z_mm) + ")");
+        violation(ViolationKind::kOutsideStock, m.line, 0, "x " + num(m.x_mm) + ", y " + num(m.y_mm),
+                  at + ": the tool leaves the stock footprint below the stock top (x " + num(m.x_mm) +
+                      ", y " + num(m.y_mm) + ")");
+      if (z < z_bot - 1e-6)
+        violation(ViolationKind::kBelowStock, m.line, m.z_mm, "",
+                  at + ": below the stock bottom (z " + num(m.z_mm) + ")");
     }
     if (m.spindle_on) {
       rep.max_spindle_rpm = std::max(rep.max_spindle_rpm, m.spindle_rpm);
       if (!machine.spindle_rpm.contains(m.spindle_rpm))
-        violation(at + ": spindle " + num(m.spindle_rpm) + " rpm outside the machine's range");
+        violation(ViolationKind::kSpindleSpeed, m.line, m.spindle_rpm, "",
+                  at + ": spindle " + num(m.spindle_rpm) + " rpm outside the machine's range");
     }
     // Material removal.
     const SweepResult cut = sweep(dexel, stock, tool, cx, cy, cz, x, y, z, opt.brute_force);
     const double depth = cut.depth_mm;
     const double worst_rapid = m.rapid ? depth : 0;
     if (cut.rub_mm > opt.rapid_tol_mm)
-      violation(at + ": material " + num(cut.rub_mm) + " mm above the tool's cutting length (" +
-                num(tool.cutting_length_mm) + " mm) at x " + num(cut.rub_x_mm) + ", y " + num(cut.rub_y_mm) +
-                " (model frame): the shank rubs");
+      violation(ViolationKind::kShankRub, m.line, cut.rub_mm,
+                "x " + num(cut.rub_x_mm) + ", y " + num(cut.rub_y_mm),
+                at + ": material " + num(cut.rub_mm) + " mm above the tool's cutting length (" +
+                    num(tool.cutting_length_mm) + " mm) at x " + num(cut.rub_x_mm) + ", y " +
+                    num(cut.rub_y_mm) + " (model frame): the shank rubs");
     const bool cut_without_spindle = !m.rapid && !m.spindle_on && depth > opt.rapid_tol_mm;
     if (worst_rapid > opt.rapid_tol_mm)
-      violation(at + ": a rapid move cuts " + num(worst_rapid) + " mm of material");
-    if (cut_without_spindle) violation(at + ": cuts material with the spindle off");
+      violation(ViolationKind::kRapidCut, m.line, worst_rapid, "",
+                at + ": a rapid move cuts " + num(worst_rapid) + " mm of material");
+    if (cut_without_spindle)
+      violation(ViolationKind::kSpindleOff, m.line, depth, "", at + ": cuts material with the spindle off");
     cx = x, cy = y, cz = z;
   }
   prog.finish();
   const Bounds& bd = rep.bounds_mm;
   if (bd.x_max - bd.x_min > machine.work_x_mm + 1e-9 || bd.y_max - bd.y_min > machine.work_y_mm + 1e-9)
-    violation("the moves span " + num(bd.x_max - bd.x_min) + " x " + num(bd.y_max - bd.y_min) +
-              " mm, more than " + machine.name + "'s work area");
+    violation(ViolationKind::kWorkArea, 0, 0, "",
+              "the moves span " + num(bd.x_max - bd.x_min) + " x " + num(bd.y_max - bd.y_min) +
+                  " mm, more than " + machine.name + "'s work area");
   if (bd.z_max - bd.z_min > machine.z_travel_mm + 1e-9)
-    violation("the moves span " + num(bd.z_max - bd.z_min) + " mm in Z, more than " + machine.name +
-              "'s Z travel of " + num(machine.z_travel_mm) + " mm");
+    violation(ViolationKind::kZTravel, 0, bd.z_max - bd.z_min, "",
+              "the moves span " + num(bd.z_max - bd.z_min) + " mm in Z, more than " + machine.name +
+                  "'s Z travel of " + num(machine.z_travel_mm) + " mm");
 
   // Machined surface against the design and against the best surface the (last) tool can leave.
   HeightMap env;
   if (opt.reach_analysis) env = reachable_surface(design, tools.back());
-  double sum2 = 0, worst_gouge = 0, worst_left = -std::numeric_limits<double>::infinity();
-  double worst_over_env = -std::numeric_limits<double>::infinity();
+  double sum2 = 0;
+  const double lowest = -std::numeric_limits<double>::infinity();
+  Extremum left{lowest}, over_env{lowest};  // over the footprint's cells, however few
   long n = 0, unreached = 0;
   for (int j = 0; j < design.ny; ++j)
     for (int i = 0; i < design.nx; ++i) {
@@ -827,28 +624,23 @@ VerifyReport verify_toolpath(const std::string& path, const Machine& machine,
       if (si < 0 || sj < 0 || si >= stock.nx || sj >= stock.ny) continue;
       const double d = static_cast<double>(stock.at(si, sj)) - design.at(i, j);
       sum2 += d * d, ++n;
-      if (d > worst_left)
-        worst_left = d, rep.deviation_x_mm = design.x_mm(i), rep.deviation_y_mm = design.y_mm(j);
-      if (-d > worst_gouge)
-        worst_gouge = -d, rep.gouge_x_mm = design.x_mm(i), rep.gouge_y_mm = design.y_mm(j);
+      left.offer(d, design.x_mm(i), design.y_mm(j));
+      rep.gouge.offer(-d, design.x_mm(i), design.y_mm(j));
       if (!opt.reach_analysis) continue;
-      const double over = static_cast<double>(stock.at(si, sj)) - env.at(i, j);
-      if (over > worst_over_env)
-        worst_over_env = over, rep.reachable_deviation_x_mm = design.x_mm(i),
-        rep.reachable_deviation_y_mm = design.y_mm(j);
-      const double left = static_cast<double>(env.at(i, j)) - design.at(i, j);
-      if (left > opt.unreached_tol_mm) ++unreached;
-      if (left > rep.unreached_mm)
-        rep.unreached_mm = left, rep.unreached_x_mm = design.x_mm(i), rep.unreached_y_mm = design.y_mm(j);
+      over_env.offer(static_cast<double>(stock.at(si, sj)) - env.at(i, j), design.x_mm(i), design.y_mm(j));
+      const double residual = static_cast<double>(env.at(i, j)) - design.at(i, j);
+      if (residual > opt.unreached_tol_mm) ++unreached;
+      rep.unreached.offer(residual, design.x_mm(i), design.y_mm(j));
     }
-  rep.reachable_deviation_mm = n && opt.reach_analysis ? worst_over_env : 0;
+  if (n && opt.reach_analysis) rep.reachable_deviation = over_env;
   rep.unreached_area_mm2 = static_cast<double>(unreached) * p * p;
-  rep.max_deviation_mm = n ? worst_left : 0;
+  if (n) rep.deviation = left;
   rep.rms_deviation_mm = n ? std::sqrt(sum2 / n) : 0;
-  rep.max_gouge_mm = worst_gouge;
-  if (worst_gouge > opt.gouge_tol_mm)
-    violation("gouge of " + num(worst_gouge) + " mm below the design at x " + num(rep.gouge_x_mm) + ", y " +
-              num(rep.gouge_y_mm) + " mm (tolerance " + num(opt.gouge_tol_mm) + " mm)");
+  if (rep.gouge.mm > opt.gouge_tol_mm)
+    violation(ViolationKind::kGouge, 0, rep.gouge.mm,
+              "x " + num(rep.gouge.x_mm) + ", y " + num(rep.gouge.y_mm),
+              "gouge of " + num(rep.gouge.mm) + " mm below the design at x " + num(rep.gouge.x_mm) + ", y " +
+                  num(rep.gouge.y_mm) + " mm (tolerance " + num(opt.gouge_tol_mm) + " mm)");
   rep.machined = std::move(stock);
   return rep;
 }

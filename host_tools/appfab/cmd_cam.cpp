@@ -112,6 +112,8 @@ void run_verify(const VerifyArgs& a) {
   const auto rep = cam::verify_toolpath(a.toolpath, machine, tools, design.map, a.o);
   const std::string png = a.png.empty() ? a.toolpath + ".verify.png" : a.png;
   cam::write_verify_png(png, rep);
+  std::vector<std::string> messages;
+  for (const auto& v : rep.violations) messages.push_back(v.message);
   nlohmann::json doc = {
       {"format", "appfab.cam_verify"},
       {"version", 1},
@@ -120,31 +122,31 @@ void run_verify(const VerifyArgs& a) {
       {"ok", rep.ok()},
       {"moves", rep.moves},
       {"cutting_moves", rep.cutting_moves},
-      {"max_deviation_mm", rep.max_deviation_mm},
-      {"max_deviation_at_mm", {rep.deviation_x_mm, rep.deviation_y_mm}},
-      {"max_gouge_at_mm", {rep.gouge_x_mm, rep.gouge_y_mm}},
+      {"max_deviation_mm", rep.deviation.mm},
+      {"max_deviation_at_mm", {rep.deviation.x_mm, rep.deviation.y_mm}},
+      {"max_gouge_at_mm", {rep.gouge.x_mm, rep.gouge.y_mm}},
       {"rms_deviation_mm", rep.rms_deviation_mm},
-      {"max_gouge_mm", rep.max_gouge_mm},
-      {"reachable_deviation_mm", rep.reachable_deviation_mm},
-      {"reachable_deviation_at_mm", {rep.reachable_deviation_x_mm, rep.reachable_deviation_y_mm}},
-      {"unreached_mm", rep.unreached_mm},
-      {"unreached_at_mm", {rep.unreached_x_mm, rep.unreached_y_mm}},
+      {"max_gouge_mm", rep.gouge.mm},
+      {"reachable_deviation_mm", rep.reachable_deviation.mm},
+      {"reachable_deviation_at_mm", {rep.reachable_deviation.x_mm, rep.reachable_deviation.y_mm}},
+      {"unreached_mm", rep.unreached.mm},
+      {"unreached_at_mm", {rep.unreached.x_mm, rep.unreached.y_mm}},
       {"unreached_area_mm2", rep.unreached_area_mm2},
       {"max_feed_mm_per_s", rep.max_feed_mm_per_s},
       {"max_spindle_rpm", rep.max_spindle_rpm},
       {"violation_count", rep.violation_count},
-      {"violations", rep.violations},
+      {"violations", messages},
       {"png", png}};
   if (a.json) {
     print_json(doc);
   } else {
     std::cout << (rep.ok() ? "OK" : "FAILED") << ": " << rep.moves << " moves; machined - design: max "
-              << rep.max_deviation_mm << " mm, rms " << rep.rms_deviation_mm << " mm, deepest gouge "
-              << rep.max_gouge_mm << " mm; above the reachable surface: max " << rep.reachable_deviation_mm
+              << rep.deviation.mm << " mm, rms " << rep.rms_deviation_mm << " mm, deepest gouge "
+              << rep.gouge.mm << " mm; above the reachable surface: max " << rep.reachable_deviation.mm
               << " mm; narrower than the tool: " << rep.unreached_area_mm2 << " mm2, up to "
-              << rep.unreached_mm << " mm at (" << rep.unreached_x_mm << ", " << rep.unreached_y_mm
+              << rep.unreached.mm << " mm at (" << rep.unreached.x_mm << ", " << rep.unreached.y_mm
               << "); picture " << png << "\n";
-    for (const auto& v : rep.violations) std::cout << "  violation: " << v << "\n";
+    for (const auto& v : messages) std::cout << "  violation: " << v << "\n";
   }
   if (!rep.ok())
     throw Error(ErrorCode::kInvalidArgument, "verify: " + std::to_string(rep.violation_count) +

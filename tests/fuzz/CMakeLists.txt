@@ -27,7 +27,7 @@ set(_targets
     "program|PROGRAM|appfab::device|sdk/device/program_json.cpp"
     "lens|LENS|appfab::lens|geometry/lens/design.cpp"
     "machine|MACHINE|appfab::cam|geometry/cam/machine.cpp"
-    "toolpath|TOOLPATH|appfab::cam|geometry/cam/verify.cpp")
+    "toolpath|TOOLPATH|appfab::cam|geometry/cam/parse_toolpath.cpp")
 add_test(NAME fuzz_readers_corpus_dir COMMAND ${CMAKE_COMMAND} -E make_directory
          ${CMAKE_BINARY_DIR}/fuzz_corpus/measurement ${CMAKE_BINARY_DIR}/fuzz_corpus/calibration
          ${CMAKE_BINARY_DIR}/fuzz_corpus/program ${CMAKE_BINARY_DIR}/fuzz_corpus/lens

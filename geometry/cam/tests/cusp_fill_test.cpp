@@ -72,16 +72,16 @@ TEST(CuspFill, StepAlongTheRasterLeavesAtMostTheScallop) {
       const auto rep = plan_verify(m, o, {"vbit:30:0.1"}, fill ? "crease.rml" : "crease0.rml", &plan);
       const std::string what = "slope " + std::to_string(c.slope) + ", wall " + std::to_string(c.wall_deg) +
                                " deg at y " + std::to_string(c.yc) + (fill ? "" : ", no fill");
-      EXPECT_TRUE(rep.ok()) << what << ": " << (rep.violations.empty() ? "" : rep.violations[0]);
-      EXPECT_LT(rep.max_gouge_mm, 0.01) << what;
+      EXPECT_TRUE(rep.ok()) << what << ": " << (rep.violations.empty() ? "" : rep.violations[0].message);
+      EXPECT_LT(rep.gouge.mm, 0.01) << what;
       if (fill) {
         EXPECT_GT(plan.summary.cusp_fill_segments, 0) << what;
-        EXPECT_LE(rep.reachable_deviation_mm, plan.summary.scallop_mm + kRmlTolMm)
-            << what << " at " << rep.reachable_deviation_x_mm << ", " << rep.reachable_deviation_y_mm;
+        EXPECT_LE(rep.reachable_deviation.mm, plan.summary.scallop_mm + kRmlTolMm)
+            << what << " at " << rep.reachable_deviation.x_mm << ", " << rep.reachable_deviation.y_mm;
         EXPECT_LE(plan.summary.cusp_excess_mm, plan.summary.scallop_mm + 1e-6) << what;
       } else {
         EXPECT_EQ(plan.summary.cusp_fill_segments, 0) << what;
-        worst_without = std::max(worst_without, rep.reachable_deviation_mm);
+        worst_without = std::max(worst_without, rep.reachable_deviation.mm);
       }
     }
   }
@@ -108,12 +108,12 @@ TEST(CuspFill, FootOfAWallTallerThanTheConeIsCut) {
       const auto rep =
           plan_verify(m, o, {"flat:1", "vbit:30:0.1:2"}, fill ? "block.rml" : "block0.rml", &plan);
       const std::string what = "block from y " + std::to_string(y0) + (fill ? "" : ", no fill");
-      EXPECT_LT(rep.max_gouge_mm, 0.01) << what << " at " << rep.gouge_x_mm << ", " << rep.gouge_y_mm;
+      EXPECT_LT(rep.gouge.mm, 0.01) << what << " at " << rep.gouge.x_mm << ", " << rep.gouge.y_mm;
       // With or without the fill: the roughing now cuts the foot itself (its contour pass along the
       // wall; with the roughing before it, more than 1 mm stayed there without the fill).
-      EXPECT_LE(rep.reachable_deviation_mm, plan.summary.scallop_mm + kRmlTolMm)
-          << what << " at " << rep.reachable_deviation_x_mm << ", " << rep.reachable_deviation_y_mm;
-      EXPECT_TRUE(rep.ok()) << what << ": " << (rep.violations.empty() ? "" : rep.violations[0]);
+      EXPECT_LE(rep.reachable_deviation.mm, plan.summary.scallop_mm + kRmlTolMm)
+          << what << " at " << rep.reachable_deviation.x_mm << ", " << rep.reachable_deviation.y_mm;
+      EXPECT_TRUE(rep.ok()) << what << ": " << (rep.violations.empty() ? "" : rep.violations[0].message);
     }
   }
 }

@@ -52,16 +52,16 @@ TEST(LensToCam, MilledLensHasNoGougeAndNoEnvelopeViolation) {
   const Plan plan = plan_toolpath(s.map, egx, po);
   write_plan(plan, dir + "/lens.rml", Language::kRml1);
   const VerifyReport rep = verify_toolpath(dir + "/lens.rml", egx, {"flat:3", "vbit:30:0.1:2"}, s.map);
-  EXPECT_TRUE(rep.ok()) << (rep.violations.empty() ? "" : rep.violations[0]);
-  EXPECT_LT(rep.max_gouge_mm, 0.01);
+  EXPECT_TRUE(rep.ok()) << (rep.violations.empty() ? "" : rep.violations[0].message);
+  EXPECT_LT(rep.gouge.mm, 0.01);
   // Material left: the scallop plus what the tool cannot reach, never more.
-  EXPECT_LE(rep.max_deviation_mm, plan.summary.scallop_mm + plan.summary.unreached_mm + 0.05);
-  EXPECT_GT(rep.max_deviation_mm, 0.5 * plan.summary.scallop_mm);
+  EXPECT_LE(rep.deviation.mm, plan.summary.scallop_mm + plan.summary.unreached_mm + 0.05);
+  EXPECT_GT(rep.deviation.mm, 0.5 * plan.summary.scallop_mm);
   std::printf(
       "lens %dx%d at %.2f mm: scallop %.4f, unreached %.4f, verifier max %.4f at (%.2f, %.2f) rms %.4f gouge "
       "%.4f\n",
       s.map.nx, s.map.ny, s.map.pixel_mm, plan.summary.scallop_mm, plan.summary.unreached_mm,
-      rep.max_deviation_mm, rep.deviation_x_mm, rep.deviation_y_mm, rep.rms_deviation_mm, rep.max_gouge_mm);
+      rep.deviation.mm, rep.deviation.x_mm, rep.deviation.y_mm, rep.rms_deviation_mm, rep.gouge.mm);
 }
 
 }  // namespace

@@ -49,10 +49,10 @@ TEST(Verify, BallOnAFlatLeavesExactlyThePredictedScallop) {
   Plan plan;
   const auto rep =
       plan_and_verify(m, "generic-gcode", "ball:1.05", 0.3, 14, 4, Language::kGcode, "flat.nc", &plan);
-  EXPECT_TRUE(rep.ok()) << (rep.violations.empty() ? "" : rep.violations[0]);
+  EXPECT_TRUE(rep.ok()) << (rep.violations.empty() ? "" : rep.violations[0].message);
   // Only the links between lines cross sample rows, where the ball dips by its profile at p/2.
-  EXPECT_LT(rep.max_gouge_mm, parse_tool("ball:1.05").profile_mm(0.025) + 1e-5);
-  EXPECT_NEAR(rep.max_deviation_mm, plan.summary.scallop_mm, 1e-4);
+  EXPECT_LT(rep.gouge.mm, parse_tool("ball:1.05").profile_mm(0.025) + 1e-5);
+  EXPECT_NEAR(rep.deviation.mm, plan.summary.scallop_mm, 1e-4);
   EXPECT_NEAR(plan.summary.scallop_mm, 0.525 - std::sqrt(0.525 * 0.525 - 0.15 * 0.15), 1e-12);
 }
 
@@ -63,10 +63,10 @@ TEST(Verify, VbitOnSteepWallsRmlNoGougeAndScallopDeviation) {
   Plan plan;
   const auto rep =
       plan_and_verify(m, "roland-egx600", "vbit:30:0.1:2", 0.3, 14, 4, Language::kRml1, "mesa.rml", &plan);
-  EXPECT_TRUE(rep.ok()) << (rep.violations.empty() ? "" : rep.violations[0]);
-  EXPECT_LT(rep.max_gouge_mm, 0.01);
+  EXPECT_TRUE(rep.ok()) << (rep.violations.empty() ? "" : rep.violations[0].message);
+  EXPECT_LT(rep.gouge.mm, 0.01);
   // RML-1 rounds to 0.01 mm: the deviation matches the scallop to that step.
-  EXPECT_NEAR(rep.max_deviation_mm, plan.summary.scallop_mm, 0.011);
+  EXPECT_NEAR(rep.deviation.mm, plan.summary.scallop_mm, 0.011);
   EXPECT_GT(rep.rms_deviation_mm, 0.0);
 }
 
@@ -83,9 +83,9 @@ TEST(Verify, NoGougeBetweenToolpointsWhereTheTipHeightCrests) {
   for (double step : {0.13, 0.17}) {
     const auto rep =
         plan_and_verify(m, "generic-gcode", "vbit:30:0.1:2", step, 10, 2, Language::kGcode, "pillars.nc");
-    EXPECT_TRUE(rep.ok()) << (rep.violations.empty() ? "" : rep.violations[0]);
-    EXPECT_LT(rep.max_gouge_mm, 0.005)
-        << "step-over " << step << " at " << rep.gouge_x_mm << ", " << rep.gouge_y_mm;
+    EXPECT_TRUE(rep.ok()) << (rep.violations.empty() ? "" : rep.violations[0].message);
+    EXPECT_LT(rep.gouge.mm, 0.005) << "step-over " << step << " at " << rep.gouge.x_mm << ", "
+                                   << rep.gouge.y_mm;
   }
 }
 
@@ -95,8 +95,8 @@ TEST(Verify, GentleDomeBothDirections) {
   Plan plan;
   const auto rep = plan_and_verify(m, "generic-gcode", "ball:1.05", 0.3, 14, 5, Language::kGcode, "dome.nc",
                                    &plan, Raster::kBoth);
-  EXPECT_TRUE(rep.ok()) << (rep.violations.empty() ? "" : rep.violations[0]);
-  EXPECT_LT(rep.max_gouge_mm, 0.01);
+  EXPECT_TRUE(rep.ok()) << (rep.violations.empty() ? "" : rep.violations[0].message);
+  EXPECT_LT(rep.gouge.mm, 0.01);
   // On a slope theta across the passes the vertical cusp is the flat one with the step stretched
   // to s / cos(theta), divided by cos(theta); the dome's convexity only lowers it.
   const double th = std::atan(4 * std::sqrt(2.0) / std::sqrt(400 - 32.0)), R = 0.525;
@@ -113,7 +113,7 @@ TEST(Verify, GentleDomeBothDirections) {
       inner = std::max(inner, static_cast<double>(mc.at(si, sj)) - m.at(i, j));
     }
   EXPECT_LE(inner, bound + 1e-4);
-  EXPECT_GT(rep.max_deviation_mm, 0.25 * plan.summary.scallop_mm);
+  EXPECT_GT(rep.deviation.mm, 0.25 * plan.summary.scallop_mm);
 }
 
 std::string gcode_with_setup(const std::string& body) {
@@ -135,18 +135,18 @@ VerifyReport verify_text(const std::string& text, const std::string& machine = "
 
 bool has(const VerifyReport& r, const std::string& what) {
   for (const auto& v : r.violations)
-    if (v.find(what) != std::string::npos) return true;
+    if (v.message.find(what) != std::string::npos) return true;
   return false;
 }
 
 TEST(Verify, FlagsEveryKindOfViolation) {
   // A rapid through the stock.
   auto r = verify_text(gcode_with_setup("S10000 M3\nG0 X5 Y5 Z9\nG0 Z2\nM5\nM2\n"));
-  EXPECT_TRUE(has(r, "rapid move cuts")) << (r.violations.empty() ? "" : r.violations[0]);
+  EXPECT_TRUE(has(r, "rapid move cuts")) << (r.violations.empty() ? "" : r.violations[0].message);
   // A gouge 0.5 mm below the design.
   r = verify_text(gcode_with_setup("S10000 M3\nG0 X5 Y5 Z9\nG1 Z0.5 F60\nG0 Z9\nM5\nM2\n"));
   EXPECT_TRUE(has(r, "gouge of 0.5"));
-  EXPECT_NEAR(r.max_gouge_mm, 0.5, 1e-6);
+  EXPECT_NEAR(r.gouge.mm, 0.5, 1e-6);
   // Too fast a feed.
   r = verify_text(gcode_with_setup("S10000 M3\nG0 X5 Y5 Z9\nG1 Z3 F60000\nG0 Z9\nM5\nM2\n"));
   EXPECT_TRUE(has(r, "feed 1000 mm/s outside"));
@@ -166,13 +166,77 @@ TEST(Verify, FlagsEveryKindOfViolation) {
   r = verify_text(gcode_with_setup("S10000 M3\nG0 X5 Y5 Z9\nG1 Z2.5 F60\nG0 Z9\nM5\nM2\n"), "generic-gcode",
                   "vbit:90:0:2");
   EXPECT_TRUE(has(r, "material 0.5 mm above the tool's cutting length (1 mm) at x "))
-      << (r.violations.empty() ? "" : r.violations[0]);
+      << (r.violations.empty() ? "" : r.violations[0].message);
   r = verify_text(gcode_with_setup("S10000 M3\nG0 X5 Y5 Z9\nG1 Z3.1 F60\nG1 X6 Z3.2\nG0 Z9\nM5\nM2\n"),
                   "generic-gcode", "vbit:90:0:2");
-  EXPECT_TRUE(r.ok()) << (r.violations.empty() ? "" : r.violations[0]);
+  EXPECT_TRUE(r.ok()) << (r.violations.empty() ? "" : r.violations[0].message);
   // A clean cut at the design height passes (the tool stays over the stock).
   r = verify_text(gcode_with_setup("S10000 M3\nG0 X5 Y5 Z9\nG1 Z1 F60\nG0 Z9\nM5\nM2\n"));
-  EXPECT_TRUE(r.ok()) << (r.violations.empty() ? "" : r.violations[0]);
+  EXPECT_TRUE(r.ok()) << (r.violations.empty() ? "" : r.violations[0].message);
+}
+
+// The first violation of a kind, or null.
+const Violation* first_of(const VerifyReport& r, ViolationKind kind) {
+  for (const auto& v : r.violations)
+    if (v.kind == kind) return &v;
+  return nullptr;
+}
+
+TEST(Verify, ViolationsAreTypedWithTheirLineValueAndPlace) {
+  // gcode_with_setup's header is 9 lines: the body's first line is line 10.
+  auto r = verify_text(gcode_with_setup("S10000 M3\nG0 X5 Y5 Z9\nG0 Z2\nM5\nM2\n"));
+  const Violation* v = first_of(r, ViolationKind::kRapidCut);
+  ASSERT_NE(v, nullptr);
+  EXPECT_EQ(v->line, 12);
+  EXPECT_NEAR(v->value, 2.0, 1e-6);  // the stock top is at 4 mm
+  EXPECT_EQ(v->message, "line 12: a rapid move cuts 2 mm of material");
+  r = verify_text(gcode_with_setup("S10000 M3\nG0 X5 Y5 Z9\nG1 Z3 F60000\nG0 Z9\nM5\nM2\n"));
+  v = first_of(r, ViolationKind::kFeed);
+  ASSERT_NE(v, nullptr);
+  EXPECT_EQ(v->line, 12);
+  EXPECT_DOUBLE_EQ(v->value, 1000.0);
+  r = verify_text(gcode_with_setup("S10000 M3\nG0 X5 Y5 Z9\nG1 Z-1 F60\nG0 Z9\nM5\nM2\n"));
+  v = first_of(r, ViolationKind::kBelowStock);
+  ASSERT_NE(v, nullptr);
+  EXPECT_EQ(v->line, 12);
+  EXPECT_DOUBLE_EQ(v->value, -1.0);
+  v = first_of(r, ViolationKind::kGouge);  // the whole job: no line
+  ASSERT_NE(v, nullptr);
+  EXPECT_EQ(v->line, 0);
+  EXPECT_NEAR(v->value, 2.0, 1e-6);  // the design is at z = 1
+  EXPECT_EQ(v->value, r.gouge.mm);
+  std::ostringstream where;  // as the messages write lengths: 6 significant digits
+  where.precision(6);
+  where << "x " << r.gouge.x_mm << ", y " << r.gouge.y_mm;
+  EXPECT_EQ(v->where, where.str());
+  EXPECT_LE(std::hypot(r.gouge.x_mm - 5, r.gouge.y_mm - 5), 0.5);  // under the plunge
+  EXPECT_NE(v->message.find("gouge of 2 mm below the design at " + v->where + " mm"), std::string::npos)
+      << v->message;
+  r = verify_text(gcode_with_setup("S10000 M3\nG0 X5 Y5 Z9\nG1 Z2.5 F60\nG0 Z9\nM5\nM2\n"), "generic-gcode",
+                  "vbit:90:0:2");
+  v = first_of(r, ViolationKind::kShankRub);
+  ASSERT_NE(v, nullptr);
+  EXPECT_EQ(v->line, 12);
+  EXPECT_NEAR(v->value, 0.5, 1e-6);
+  EXPECT_NE(v->message.find(" at " + v->where + " (model frame)"), std::string::npos) << v->message;
+  // The count covers every violation; the list keeps the first max_violations_listed.
+  EXPECT_EQ(r.violation_count, static_cast<long>(r.violations.size()));
+}
+
+TEST(Verify, ToolShapesFromSpecs) {
+  const VerifierTool flat = verifier_tool("flat:2"), ball = verifier_tool("ball:2"),
+                     vbit = verifier_tool("vbit:90:0.2:2");
+  EXPECT_EQ(flat.shape, VerifierTool::Shape::kFlat);
+  EXPECT_EQ(ball.shape, VerifierTool::Shape::kBall);
+  EXPECT_EQ(vbit.shape, VerifierTool::Shape::kVBit);
+  EXPECT_EQ(flat.height_at(0.6), 0.0);
+  EXPECT_NEAR(ball.height_at(0.6), 0.2, 1e-12);  // 1 - sqrt(1 - 0.36)
+  EXPECT_NEAR(vbit.height_at(0.6), 0.5, 1e-12);  // (0.6 - 0.1) / tan(45 deg)
+  EXPECT_NEAR(vbit.cutting_length_mm, 0.9, 1e-12);
+  EXPECT_TRUE(std::isinf(ball.cutting_length_mm));
+  EXPECT_NEAR(ball.reach_mm(0.2), 0.6, 1e-12);
+  EXPECT_NEAR(vbit.reach_mm(0.5), 0.6, 1e-12);
+  EXPECT_EQ(flat.reach_mm(0.1), 1.0);
 }
 
 TEST(Verify, SweptVolumeIsExactForASlopedMove) {
@@ -208,9 +272,9 @@ void expect_same(const VerifyReport& fast, const VerifyReport& ref) {
   for (int j = 0; j < ref.machined.ny; ++j)
     for (int i = 0; i < ref.machined.nx; ++i) differ += fast.machined.at(i, j) != ref.machined.at(i, j);
   EXPECT_EQ(differ, 0);
-  EXPECT_EQ(fast.max_deviation_mm, ref.max_deviation_mm);
+  EXPECT_EQ(fast.deviation.mm, ref.deviation.mm);
   EXPECT_EQ(fast.rms_deviation_mm, ref.rms_deviation_mm);
-  EXPECT_EQ(fast.max_gouge_mm, ref.max_gouge_mm);
+  EXPECT_EQ(fast.gouge.mm, ref.gouge.mm);
   EXPECT_EQ(fast.violations, ref.violations);
   EXPECT_EQ(fast.violation_count, ref.violation_count);
 }
@@ -351,11 +415,11 @@ TEST(Verify, NoGougeWhereTheToolDropsOffACliffAtTheMapEdge) {
     VerifyOptions vo;
     vo.max_violations_listed = 100000;
     const auto rep = verify_toolpath(path, mc, {"flat:1", "vbit:30:0.1:2"}, m, vo);
-    EXPECT_LT(rep.max_gouge_mm, 0.01) << path << " at " << rep.gouge_x_mm << ", " << rep.gouge_y_mm;
+    EXPECT_LT(rep.gouge.mm, 0.01) << path << " at " << rep.gouge.x_mm << ", " << rep.gouge.y_mm;
     // The roughing takes the stock beside the wall and on its rim (roughing.cpp): the V-bit, whose
     // tip drops to the floor past the wall, meets nothing above its cone.
     std::string listed;
-    for (const auto& v : rep.violations) listed += v + "\n";
+    for (const auto& v : rep.violations) listed += v.message + "\n";
     EXPECT_EQ(rep.violation_count, 0) << path << "\n" << listed;
   }
 }
@@ -379,9 +443,9 @@ TEST(Verify, NoShankRubBesideWallsTallerThanTheConeInAnyDirection) {
     vo.max_violations_listed = 20;
     const auto rep = verify_toolpath(path, mc, {"flat:1", "vbit:30:0.1:2"}, m, vo);
     std::string listed;
-    for (const auto& v : rep.violations) listed += v + "\n";
+    for (const auto& v : rep.violations) listed += v.message + "\n";
     EXPECT_EQ(rep.violation_count, 0) << path << "\n" << listed;
-    EXPECT_LT(rep.max_gouge_mm, 0.01) << path << " at " << rep.gouge_x_mm << ", " << rep.gouge_y_mm;
+    EXPECT_LT(rep.gouge.mm, 0.01) << path << " at " << rep.gouge.x_mm << ", " << rep.gouge.y_mm;
   }
 }
 
@@ -390,7 +454,7 @@ TEST(Verify, NoShankRubBesideWallsTallerThanTheConeInAnyDirection) {
 // in a language the machine does not take.
 bool any_violation(const VerifyReport& r, const std::string& what) {
   for (const auto& v : r.violations)
-    if (v.find(what) != std::string::npos) return true;
+    if (v.message.find(what) != std::string::npos) return true;
   return false;
 }
 
@@ -406,7 +470,7 @@ TEST(Verify, TruncatedJobsFail) {
     write_plan(plan_toolpath(m, mc, o), full_path, lang);
     const std::vector<std::string> tools = {"flat:1", "vbit:30:0.1:2"};
     const auto full = verify_toolpath(full_path, mc, tools, m);
-    ASSERT_TRUE(full.ok()) << (full.violations.empty() ? "" : full.violations[0]);
+    ASSERT_TRUE(full.ok()) << (full.violations.empty() ? "" : full.violations[0].message);
     const std::string text = read_file(full_path);
     const std::string summary = read_file(full_path + ".json");
 
@@ -465,6 +529,14 @@ TEST(Verify, RejectsMalformedFiles) {
   EXPECT_THROW(parse_rml_text(";;^IN;V10;Z1,2;", "t.rml"), Error);
   EXPECT_THROW(parse_rml_text(";;^IN;Z1,2,3;", "t.rml"), Error);  // no speed
   EXPECT_THROW(parse_rml_text(";;^IN;V10;K1;", "t.rml"), Error);
+  try {
+    (void)parse_toolpath_number("1.5x", "'f.nc'", 7);
+    ADD_FAILURE() << "1.5x parsed";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kFormat);
+    EXPECT_STREQ(e.what(), "'f.nc':7: bad number '1.5x'");
+  }
+  EXPECT_EQ(parse_toolpath_number("-2.25", "'f.nc'", 7), -2.25);
 }
 
 }  // namespace

@@ -1,10 +1,9 @@
 // The toolpath verifier: an independent check of an RML-1 or G-code file against the design.
 //
 // Contract
-//   Independent of the generator: its own parsers (RML-1: ^IN ^PA ^PR PA PU PD Z !PZ !RC !MC V !VZ
-//   VS, coordinates in 0.01 mm; G-code: G0 G1 G20 G21 G90 G91 M3 M5 S F, comments in () and after
-//   ';'), its own tool geometry, and its own material-removal simulation on a height-map (dexel)
-//   stock at the design's pixel size: every move sweeps the real tool shape along its segment and
+//   Independent of the generator: its own parsers (appfab/cam/parse_toolpath.h), its own tool
+//   geometry, and its own material-removal simulation on a height-map (dexel) stock at the design's
+//   pixel size: every move sweeps the real tool shape along its segment and
 //   each stock cell keeps the lowest tool-surface height over it (the minimum over the segment is
 //   found exactly: the tool surface height over a cell is convex along a linear move). A move only
 //   evaluates the cells its tool can reach: the stock keeps the maxima of its 8 x 8 and 64 x 64 cell
@@ -20,8 +19,10 @@
 //   the machine's limits, and an incomplete or foreign job: a file in a language the machine does
 //   not take (its profile's "language"), a G-code file without its program end (M2/M30), a file
 //   that ends with the spindle on, or one with fewer or more operations than its summary
-//   (<file>.json) lists — what a file cut short (a failed copy or transfer) looks like.
-//   ok == violations.empty().
+//   (<file>.json) lists — what a file cut short (a failed copy or transfer) looks like. Each
+//   violation is typed (Violation: its kind, the file's line, the value at fault, where) and
+//   carries the message the CLI prints; the first max_violations_listed are kept, all are counted.
+//   ok == (violation_count == 0).
 //   The stock and origin come from the file's "(appfab-setup ...)" header (G-code) or the summary
 //   written beside it (<file>.json, RML-1 and G-code).
 //   write_png: a shaded (Lambertian, light from the upper left) picture of the simulated surface.
@@ -34,35 +35,11 @@
 #include <vector>
 
 #include "appfab/cam/machine.h"
+#include "appfab/cam/parse_toolpath.h"
 #include "appfab/cam/toolpath.h"
 #include "appfab/io/heightmap.h"
 
 namespace appfab::cam {
-
-struct ParsedMove {
-  bool rapid = false;
-  double x_mm = 0, y_mm = 0, z_mm = 0;  // file frame
-  double feed_mm_per_s = 0;
-  double spindle_rpm = 0;
-  bool spindle_on = false;
-  int line = 0;
-  int op = 0;  // operation: 0 until the second spindle start, then 1, ...
-};
-
-// How a file ends, for the completeness checks: a job the planner wrote ends with its spindle off
-// and, in G-code, with the program end (M5, M2); a truncated file does not.
-struct ProgramEnd {
-  bool program_end = false;  // G-code: M2 or M30 seen (RML-1 has no program end: always false)
-  int program_end_line = 0;
-  bool spindle_on = false;  // the spindle is on (or armed: RML-1 !MC1 before a move) at the end
-  int operations = 0;       // spindle starts (M3/M4, !MC1 followed by a move)
-  int last_line = 0;        // the last line with a command
-};
-
-std::vector<ParsedMove> parse_gcode_text(const std::string& text, const std::string& what,
-                                         ProgramEnd* end = nullptr);
-std::vector<ParsedMove> parse_rml_text(const std::string& text, const std::string& what,
-                                       ProgramEnd* end = nullptr);
 
 struct VerifyOptions {
   double gouge_tol_mm = 0.01;
@@ -79,22 +56,56 @@ struct VerifyOptions {
   void validate() const;
 };
 
+// The largest value of a quantity over the design footprint and where it is (model frame, mm).
+struct Extremum {
+  double mm = 0, x_mm = 0, y_mm = 0;
+  void offer(double v_mm, double at_x_mm, double at_y_mm) {  // keeps the first of equal values
+    if (v_mm > mm) mm = v_mm, x_mm = at_x_mm, y_mm = at_y_mm;
+  }
+};
+
+enum class ViolationKind {
+  kLanguage,        // the file's language is not the machine's
+  kNoProgramEnd,    // G-code without M2/M30 (line: the last line with a command)
+  kSpindleOnAtEnd,  // the job ends with the spindle on (line: the last line with a command)
+  kOperationCount,  // value: the file's operations, other than its summary lists
+  kStockCoverage,   // the stock does not cover the design
+  kFeed,            // value: the feed (mm/s) outside the machine's XY range
+  kZSpeed,          // value: the Z speed (mm/s) above the machine's
+  kOutsideStock,    // the tool leaves the stock footprint below the stock top
+  kBelowStock,      // value: z (file frame, mm) below the stock bottom
+  kSpindleSpeed,    // value: the spindle (rpm) outside the machine's range
+  kShankRub,        // value: material (mm) above the tool's cutting length
+  kRapidCut,        // value: material (mm) a rapid move cuts
+  kSpindleOff,      // value: material (mm) cut with the spindle off
+  kWorkArea,        // the moves span more than the machine's work area
+  kZTravel,         // value: the moves' Z span (mm), more than the machine's Z travel
+  kGouge,           // value: the deepest gouge (mm) below the design, over gouge_tol_mm
+};
+
+struct Violation {
+  ViolationKind kind = ViolationKind::kGouge;
+  int line = 0;         // the file's line at fault; 0 where the whole job is
+  double value = 0;     // the quantity at fault (ViolationKind says which; 0 where none)
+  std::string where;    // the place, as the message names it ("x 1, y 2"; empty where none)
+  std::string message;  // the whole message, as the CLI prints it
+  bool operator==(const Violation&) const = default;
+};
+
 struct VerifyReport {
   long moves = 0, cutting_moves = 0;
-  double max_deviation_mm = 0;  // max (machined - design) over the footprint
+  Extremum deviation;  // max (machined - design) over the footprint
   double rms_deviation_mm = 0;
-  double max_gouge_mm = 0;  // max (design - machined), >= 0
-  double gouge_x_mm = 0, gouge_y_mm = 0;
-  double deviation_x_mm = 0, deviation_y_mm = 0;  // where max_deviation_mm is
+  Extremum gouge;  // max (design - machined), >= 0
   // Against the best surface the last operation's tool can leave (reachable_surface): max (machined
   // - reachable), the cusps the step-over leaves, which the scallop formula predicts; and where the
   // design is narrower than the tool (reachable - design > 0), the largest such residual, where it
   // is, and the area over unreached_tol_mm. Neither is a gouge; both 0 without reach_analysis.
-  double reachable_deviation_mm = 0, reachable_deviation_x_mm = 0, reachable_deviation_y_mm = 0;
-  double unreached_mm = 0, unreached_x_mm = 0, unreached_y_mm = 0, unreached_area_mm2 = 0;
+  Extremum reachable_deviation, unreached;
+  double unreached_area_mm2 = 0;
   double max_feed_mm_per_s = 0, max_spindle_rpm = 0;
-  Bounds bounds_mm;  // file frame
-  std::vector<std::string> violations;
+  Bounds bounds_mm;                   // file frame
+  std::vector<Violation> violations;  // the first VerifyOptions::max_violations_listed
   long violation_count = 0;
   HeightMap machined;  // the simulated stock top, model frame
   bool ok() const { return violation_count == 0; }
@@ -102,7 +113,8 @@ struct VerifyReport {
 
 // The tool as the verifier sees it (its own shape code), from the CLI's spec string.
 struct VerifierTool {
-  int kind = 0;                                             // 0 flat, 1 ball, 2 vbit
+  enum class Shape { kFlat, kBall, kVBit };
+  Shape shape = Shape::kFlat;
   double radius_mm = 0, tip_radius_mm = 0, cone_slope = 0;  // cone_slope = 1 / tan(a/2)
   // Above the tip, the cutting edges end here and the shank (of the same diameter) begins: a V-bit's
   // cone length; unknown (infinite) for ball and flat end mills (the tool data give no flute length).
