@@ -11,3 +11,6 @@ if(TARGET color_tests)
   target_compile_definitions(color_tests PRIVATE APPFAB_COLOR_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/tests/data"
                                                  _USE_MATH_DEFINES)
 endif()
+
+# Reconstruction accuracy report (docs/colour.md): mean/p95 ΔE00 per method on held-back and foreign spectra.
+appfab_add_benchmark(bench_color_reconstruction SOURCES bench/reconstruction_report.cpp LIBS appfab::color)

@@ -8,3 +8,6 @@ appfab_add_test(recipe_tests SOURCES tests/recipe_test.cpp tests/dilution_test.c
 if(TARGET recipe_tests)
   target_sources(recipe_tests PRIVATE tests/limits_test.cpp)
 endif()
+
+# The colour of one recipe, P_Lab(c, d) (§3.7.1; docs/colour.md).
+appfab_add_benchmark(bench_recipe_color SOURCES bench/color_bench.cpp LIBS appfab::recipe)
