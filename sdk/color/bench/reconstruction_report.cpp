@@ -1,7 +1,7 @@
 // bench_color_reconstruction — how well each spectral reconstruction method recovers spectra from
 // the instrument's band values, in ΔE00 (docs/colour.md, "Choosing the reconstruction").
 //
-//   bench_color_reconstruction [--fwhm-nm 20] [--noise 0.003] [--seed 1] [--svg out.svg]
+//   bench_color_reconstruction [--fwhm-nm 20] [--noise 0.003] [--seed 1] [--svg out.svg] [--png out.png]
 //
 // Training: the even-indexed half of the Munsell set (data/color/munsell_nickerson.csv). Tests: the
 // odd-indexed half (held back) and the Vrhel set (a different set). Bands: Gaussians of --fwhm-nm at
@@ -9,7 +9,9 @@
 // test spectrum r: band values v = H r (+ Gaussian noise of standard deviation --noise per band in
 // the "noisy" rows, seeded), r̂ = reconstruct(v), ΔE00 between the Lab of r and of r̂ under each
 // illuminant (both through the same tristimulus weights on the 400–700 nm grid). Prints mean, p95
-// and max ΔE00 and cond(·) per method; --svg plots a few Vrhel spectra and their reconstructions.
+// and max ΔE00 and cond(·) per method; --svg plots a few Vrhel spectra and their reconstructions;
+// --png writes every Vrhel surface as a swatch under D65, measured (left half) beside its default
+// reconstruction from noise-free bands (right half), 10 per row, sRGB.
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -23,8 +25,10 @@
 #include "appfab/color/difference.h"
 #include "appfab/color/reconstruction.h"
 #include "appfab/color/reflectance_sets.h"
+#include "appfab/color/srgb.h"
 #include "appfab/core/error.h"
 #include "appfab/io/plot.h"
+#include "appfab/io/png.h"
 
 using namespace appfab;
 using namespace appfab::color;
@@ -74,9 +78,11 @@ int main(int argc, char** argv) try {
   const double fwhm = arg(argc, argv, "--fwhm-nm", kDefaultBandFwhmNm);
   const double noise = arg(argc, argv, "--noise", 0.003);
   const unsigned seed = unsigned(arg(argc, argv, "--seed", 1));
-  std::string svg;
-  for (int i = 1; i + 1 < argc; ++i)
+  std::string svg, png;
+  for (int i = 1; i + 1 < argc; ++i) {
     if (std::strcmp(argv[i], "--svg") == 0) svg = argv[i + 1];
+    if (std::strcmp(argv[i], "--png") == 0) png = argv[i + 1];
+  }
 
   const BandResponses h = gaussian_band_responses({450, 500, 550, 600, 650}, fwhm);
   const Eigen::MatrixXd munsell = reflectance_set("munsell"), vrhel = reflectance_set("vrhel");
@@ -110,18 +116,24 @@ int main(int argc, char** argv) try {
       fwhm, long(train.cols()), long(held.cols()), long(vrhel.cols()), noise, seed);
   std::printf("default: %s (k=%d, s2=%g)\n\n", std::string(method_name(defaults.method)).c_str(),
               defaults.basis_size, defaults.noise_variance);
-  std::printf("%-16s %-10s %-7s %10s | %-24s | %-24s\n", "method", "illum", "noise", "cond",
-              "Munsell held: mean p95 max", "Vrhel: mean p95 max");
   std::vector<Reconstructor> trained;
   for (const Method& m : methods) trained.push_back(Reconstructor::train(h, train, m.options));
+  for (std::size_t i = 0; i < methods.size(); ++i) {
+    // Noise gain: a band-noise vector of norm e moves the spectrum (61 samples) by at most ||R||_2 e.
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(trained[i].matrix());
+    std::printf("%-16s cond %-8.3g noise gain ||R||_2 = %.2f\n", methods[i].name.c_str(),
+                trained[i].condition_number(), svd.singularValues()(0));
+  }
+  std::printf("\n");
+  std::printf("%-16s %-11s %-6s | %-26s | %-22s\n", "method", "illuminant", "noise",
+              "Munsell held back: mean p95 max", "Vrhel: mean p95 max");
   for (const char* ill : {"D65", "A", "planck:4700"}) {
     const TristimulusWeights w = tristimulus_weights(illuminant(ill), h.wavelengths_nm);
     for (double nz : {0.0, noise})
       for (std::size_t i = 0; i < methods.size(); ++i) {
         const Stats a = evaluate(trained[i], held, w, nz, seed), b = evaluate(trained[i], vrhel, w, nz, seed);
-        std::printf("%-16s %-10s %-7g %10.3g | %6.3f %6.3f %7.3f     | %6.3f %6.3f %7.3f\n",
-                    methods[i].name.c_str(), ill, nz, trained[i].condition_number(), a.mean, a.p95, a.max,
-                    b.mean, b.p95, b.max);
+        std::printf("%-16s %-11s %-6g | %6.3f %6.3f %7.3f          | %6.3f %6.3f %7.3f\n",
+                    methods[i].name.c_str(), ill, nz, a.mean, a.p95, a.max, b.mean, b.p95, b.max);
       }
   }
   if (!svg.empty()) {
@@ -145,6 +157,27 @@ int main(int argc, char** argv) try {
     plot.set_y_range(0, 1);
     plot.write(svg);
     std::printf("\nwrote %s\n", svg.c_str());
+  }
+  if (!png.empty()) {
+    const Reconstructor r = Reconstructor::train(h, train, defaults);
+    const TristimulusWeights w = tristimulus_weights(illuminant("D65"), h.wavelengths_nm);
+    const int cell = 48, cols = 10, rows = int((vrhel.cols() + cols - 1) / cols);
+    ImageF img(cols * cell, rows * cell, 3, 1.0f);
+    for (Eigen::Index i = 0; i < vrhel.cols(); ++i) {
+      const Eigen::VectorXd est = r.reconstruct(h.apply(vrhel.col(i)));
+      const SrgbColour a = xyz_to_srgb(w.xyz(as_vector(vrhel.col(i))), w.white),
+                       b = xyz_to_srgb(w.xyz(as_vector(est)), w.white);
+      const int x0 = int(i % cols) * cell, y0 = int(i / cols) * cell;
+      for (int y = 2; y < cell - 2; ++y)
+        for (int x = 2; x < cell - 2; ++x) {
+          const Rgb& c = x < cell / 2 ? a.encoded : b.encoded;
+          img.at(x0 + x, y0 + y, 0) = float(c.r);
+          img.at(x0 + x, y0 + y, 1) = float(c.g);
+          img.at(x0 + x, y0 + y, 2) = float(c.b);
+        }
+    }
+    write_png(png, img);
+    std::printf("wrote %s\n", png.c_str());
   }
   return 0;
 } catch (const appfab::Error& e) {
