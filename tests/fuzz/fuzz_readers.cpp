@@ -6,6 +6,7 @@
 //   lens         read_lens_json (appfab.lens)
 //   machine      load_machine_file (appfab.cam_machine)
 //   toolpath     parse_gcode_text + parse_rml_text (the verifier's G-code and RML-1 parsers)
+//   spectrum     read_spectrum_table (colour data CSV, appfab/color/spectrum.h)
 // The readers take a path: the input goes to a file in a private folder (InputFile).
 // appfab::Error is the expected answer to a bad file. A crash, a sanitizer report,
 // a hang or unbounded memory is a failure (libFuzzer stops and writes the input). Any other
@@ -35,6 +36,8 @@
 #include "appfab/cam/machine.h"
 #elif defined(APPFAB_FUZZ_TOOLPATH)
 #include "appfab/cam/verify.h"
+#elif defined(APPFAB_FUZZ_SPECTRUM)
+#include "appfab/color/spectrum.h"
 #else
 #error "define one APPFAB_FUZZ_<NAME>"
 #endif
@@ -96,6 +99,9 @@ void run_reader(const std::string& path, const uint8_t* data, size_t size) {
   }
   appfab::cam::ProgramEnd end;
   (void)appfab::cam::parse_rml_text(text, "fuzz.rml", &end);
+#elif defined(APPFAB_FUZZ_SPECTRUM)
+  (void)data, (void)size;
+  (void)appfab::color::read_spectrum_table(path);
 #endif
 }
 
