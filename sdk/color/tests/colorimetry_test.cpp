@@ -60,6 +60,25 @@ TEST(Lab, RoundTripsToXyzExactly) {
   }
 }
 
+TEST(Lab, SrgbPrimariesMatchPublishedValues) {
+  // Lindbloom's CIE calculator (brucelindbloom.com; the values most implementations test against):
+  // sRGB red, green, blue in CIELAB with the D65 white (95.047, 100, 108.883): (53.2408, 80.0925,
+  // 67.2032), (87.7347, −86.1827, 83.1793), (32.2970, 79.1875, −107.8602). Lindbloom's RGB→XYZ
+  // matrix has 7 decimals, IEC 61966-2-1's 4: the two differ by up to 0.017 (red a*), within 0.02.
+  const Xyz w{95.047, 100.0, 108.883};
+  const Lab r = xyz_to_lab(srgb_to_xyz({1, 0, 0}), w), g = xyz_to_lab(srgb_to_xyz({0, 1, 0}), w),
+            b = xyz_to_lab(srgb_to_xyz({0, 0, 1}), w);
+  EXPECT_NEAR(r.L, 53.2408, 0.02);
+  EXPECT_NEAR(r.a, 80.0925, 0.02);
+  EXPECT_NEAR(r.b, 67.2032, 0.02);
+  EXPECT_NEAR(g.L, 87.7347, 0.02);
+  EXPECT_NEAR(g.a, -86.1827, 0.02);
+  EXPECT_NEAR(g.b, 83.1793, 0.02);
+  EXPECT_NEAR(b.L, 32.2970, 0.02);
+  EXPECT_NEAR(b.a, 79.1875, 0.02);
+  EXPECT_NEAR(b.b, -107.8602, 0.02);
+}
+
 TEST(Xyy, RoundTripsAndRejectsBlack) {
   const Xyz c{41.24, 21.26, 1.93};
   const Xyz back = to_xyz(to_xyy(c));
