@@ -28,6 +28,24 @@ TEST(BandResponses, GaussiansHaveTheStatedWidthAndUnitSum) {
   EXPECT_THROW(gaussian_band_responses({380}, 20.0), Error);
 }
 
+TEST(BandResponses, FromMeasuredSpectraNormalisesEachBand) {
+  // Spectra shaped like the default Gaussians (any scale) give the default H.
+  const auto& grid = reflectance_grid_nm();
+  const BandResponses g = gaussian_band_responses(kBands);
+  std::vector<Spectrum> spectra;
+  for (Eigen::Index b = 0; b < g.H.rows(); ++b) {
+    Spectrum s{grid, std::vector<double>(grid.size())};
+    for (std::size_t j = 0; j < grid.size(); ++j) s.values[j] = 1e3 * double(b + 1) * g.H(b, Eigen::Index(j));
+    spectra.push_back(s);
+  }
+  const BandResponses m = band_responses_from_spectra(kBands, spectra);
+  EXPECT_LT((m.H - g.H).cwiseAbs().maxCoeff(), 1e-15);
+  spectra[2].values[10] = -1.0;
+  EXPECT_THROW(band_responses_from_spectra(kBands, spectra), Error);
+  spectra.pop_back();
+  EXPECT_THROW(band_responses_from_spectra(kBands, spectra), Error);
+}
+
 TEST(Reconstruction, ABasisVectorRoundTripsExactly) {
   const BandResponses h = gaussian_band_responses(kBands);
   const Reconstructor r = Reconstructor::train(h, reflectance_set("munsell"), {ReconstructionMethod::kBasis});

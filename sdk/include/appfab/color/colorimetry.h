@@ -12,9 +12,10 @@
 //   piecewise-linear spectrum through r. Build once, apply in ~3n multiply-adds.
 //   xyz_to_lab / lab_to_xyz use the exact CIE constants ε = 216/24389, κ = 24389/27 (the same
 //   function as CIE 15's (24/116)³ and 841/108 form); round trips agree to 1e-12 relative.
-//   to_xyy(): x = X / (X+Y+Z), y = Y / (X+Y+Z); black (X+Y+Z = 0) gives the white's chromaticity of
-//   nothing — it throws Error(kInvalidArgument) ("xyz = 0: chromaticity undefined"); to_xyz(xyY) with
-//   y <= 0 likewise. Errors name the quantity and value.
+//   to_xyy(): x = X / (X+Y+Z), y = Y / (X+Y+Z); black (X+Y+Z <= 0) has no chromaticity and throws
+//   Error(kInvalidArgument) ("xyz = (0, 0, 0): chromaticity undefined ..."); to_xyz(xyY) with y <= 0
+//   likewise. xyz_to_lab / lab_to_xyz throw Error(kInvalidArgument) for a white that is not finite
+//   and positive. Errors name the quantity and value.
 #pragma once
 
 #include <array>
