@@ -5,6 +5,8 @@
 #include "appfab/color/reflectance_sets.h"
 #include "appfab/core/bands.h"
 #include "appfab/core/error.h"
+#include "appfab/optics/fresnel.h"
+#include "appfab/optics/rho_table.h"
 
 namespace appfab::recipe {
 
@@ -17,6 +19,9 @@ RecipeColorModel::RecipeColorModel(const fit::PigmentSet& pigments, const fit::F
   check_band_centres(pigments_.band_centres_nm, "pigments", reconstructor_.responses().band_centres_nm,
                      "band responses");
   weights_ = color::tristimulus_weights(illuminant, reconstructor_.wavelengths_nm());
+  // Inside-to-inside ρ to the diffuse reflectance seen from air at normal incidence (color.h).
+  reflectance_per_rho_ =
+      optics::fresnel_transmittance(1.0, model_.eta, 1.0) * optics::rho_exit_normalization(model_.eta);
   const Eigen::Index n = Eigen::Index(weights_.wx.size());
   Eigen::Matrix<double, 3, Eigen::Dynamic> W(3, n);
   for (Eigen::Index j = 0; j < n; ++j) {
@@ -24,8 +29,8 @@ RecipeColorModel::RecipeColorModel(const fit::PigmentSet& pigments, const fit::F
     W(1, j) = weights_.wy[std::size_t(j)];
     W(2, j) = weights_.wz[std::size_t(j)];
   }
-  // XYZ = W r, r = o + R ρ (reconstruction.h): both linear, folded once.
-  xyz_matrix_ = W * reconstructor_.matrix();
+  // XYZ = W r, r = o + R v, v = s ρ (reconstruction.h): all linear, folded once.
+  xyz_matrix_ = reflectance_per_rho_ * (W * reconstructor_.matrix());
   xyz_offset_ = W * reconstructor_.offset();
 }
 
@@ -74,7 +79,8 @@ color::SrgbColour RecipeColorModel::srgb(const std::vector<double>& c, double th
 
 Eigen::VectorXd RecipeColorModel::spectrum(const std::vector<double>& c, double thickness_mm) const {
   const std::vector<double> r = rho(c, thickness_mm);
-  return reconstructor_.reconstruct(Eigen::Map<const Eigen::VectorXd>(r.data(), Eigen::Index(r.size())));
+  return reconstructor_.reconstruct(reflectance_per_rho_ *
+                                    Eigen::Map<const Eigen::VectorXd>(r.data(), Eigen::Index(r.size())));
 }
 
 }  // namespace appfab::recipe

@@ -8,6 +8,9 @@
 #include "appfab/color/difference.h"
 #include "appfab/color/reflectance_sets.h"
 #include "appfab/core/error.h"
+#include "appfab/optics/rho_table.h"
+
+#include <cmath>
 
 namespace appfab::recipe {
 namespace {
@@ -27,7 +30,12 @@ TEST(RecipeColor, EqualsReconstructionThenColorimetryStepByStep) {
   EXPECT_EQ(m.rho(c, d_mm), rho);
   const color::Reconstructor rec =
       color::default_reconstructor(color::gaussian_band_responses(s.band_centres_nm));
-  const Eigen::VectorXd spectrum = rec.reconstruct(Eigen::Map<const Eigen::VectorXd>(rho.data(), 3));
+  // ρ (inside to inside) to the diffuse reflectance seen from air: F_t(0) (1 − 2C1(1/η)).
+  const double F0 = std::pow((1.41 - 1.0) / (1.41 + 1.0), 2);  // normal-incidence Fresnel
+  const double s_rho = (1.0 - F0) * optics::rho_exit_normalization(1.41);
+  EXPECT_NEAR(m.reflectance_per_rho(), s_rho, 1e-12);
+  EXPECT_NEAR(s_rho, 0.971057 * 0.92166, 1e-5);
+  const Eigen::VectorXd spectrum = rec.reconstruct(s_rho * Eigen::Map<const Eigen::VectorXd>(rho.data(), 3));
   const color::TristimulusWeights w =
       color::tristimulus_weights(color::illuminant("D65"), rec.wavelengths_nm());
   const color::Lab expected = w.lab(std::vector<double>(spectrum.data(), spectrum.data() + spectrum.size()));
@@ -48,7 +56,7 @@ TEST(RecipeColor, ASpectrumInTheBasisSpanComesBackWithItsOwnColour) {
   const RecipeColorModel m = RecipeColorModel::with_defaults(s, fit::ForwardModel{}, "planck:4700");
   const color::Reconstructor& rec = m.reconstructor();
   const Eigen::VectorXd r = rec.mean() + 0.3 * rec.basis().col(0) - 0.1 * rec.basis().col(2);
-  const Eigen::VectorXd bands = rec.responses().apply(r);
+  const Eigen::VectorXd bands = rec.responses().apply(r) / m.reflectance_per_rho();  // as ρ
   const color::Lab got = m.lab_from_rho(std::vector<double>(bands.data(), bands.data() + bands.size()));
   const color::Lab truth = color::xyz_to_lab(
       color::reflectance_xyz(
@@ -71,7 +79,11 @@ TEST(RecipeColor, RecipeFileAndConcentrationVectorAgree) {
   const color::Lab dark =
       m.lab(s.concentration_vector({{"blue", 0.001}, {"white", 0.02}, {"black", 0.01}}), 10.0);
   EXPECT_LT(dark.L, a.L);
-  EXPECT_FALSE(m.srgb(s.concentration_vector({{"white", 0.02}}), 10.0).encoded.r < 0.0);
+  // A white semi-infinite slab (ρ = 1.085) is a near-perfect white to a viewer: L* just below 100.
+  const color::Lab white =
+      m.lab(s.concentration_vector({{"white", 0.05}}), std::numeric_limits<double>::infinity());
+  EXPECT_GT(white.L, 97.0);
+  EXPECT_LT(white.L, 100.0);
 }
 
 TEST(RecipeColor, BandsOfTheReconstructorMustBeThePigments) {

@@ -13,6 +13,13 @@
 //   c is the full concentration vector in components order, base included (fit::PigmentSet::
 //   concentration_vector builds it from a recipe's fractions); thickness_mm > 0 or +inf.
 //   Errors from PigmentSet::mix and the ρ table (concentrations, albedo range) pass through.
+//   ρ is the ρ table's inside-to-inside reflectance (optics/rho_table.h: 1.085 for a white
+//   semi-infinite slab at η = 1.41), not what a viewer in air sees. The colour uses the diffuse
+//   reflectance seen from air for light at normal incidence, specular reflection excluded:
+//     R = F_t(0) · R_esc = F_t(0) · (1 − 2C1(1/η)) · ρ        (reflectance_per_rho(); 0.895 at η = 1.41)
+//   — light that enters through the smooth surface (F_t(0) = 1 − F_r(0)) and escapes (R_esc), the
+//   quantity the reflectance factors of the training spectra describe (≤ 1 by energy conservation).
+//   rho() and lab_from_rho() speak ρ; spectrum() returns R(λ).
 //   with_defaults(pigments, model, illuminant): Gaussian bands (color::kDefaultBandFwhmNm) at the
 //   pigments' band centres and color::default_reconstructor (Munsell-trained), illuminant by name
 //   (color::illuminant: "D65", "A", "planck:4700", ...).
@@ -54,13 +61,16 @@ class RecipeColorModel {
   const color::TristimulusWeights& weights() const { return weights_; }
   const color::Xyz& white() const { return weights_.white; }
   std::size_t num_bands() const { return pigments_.num_bands(); }
+  // R / ρ = F_t(0) (1 − 2C1(1/η)) for the model's η (above).
+  double reflectance_per_rho() const { return reflectance_per_rho_; }
 
  private:
   fit::PigmentSet pigments_;
   fit::ForwardModel model_;
   color::Reconstructor reconstructor_;
   color::TristimulusWeights weights_;
-  Eigen::Matrix<double, 3, Eigen::Dynamic> xyz_matrix_;  // W R
+  double reflectance_per_rho_ = 1.0;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> xyz_matrix_;  // W R · reflectance_per_rho
   Eigen::Vector3d xyz_offset_;                           // W o
 };
 
