@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
+
+#include "appfab/core/error.h"
 
 #include "appfab/color/adaptation.h"
 
@@ -49,6 +52,11 @@ Xyz linear_srgb_to_xyz(const Rgb& c) {
 }
 
 SrgbColour xyz_to_srgb(const Xyz& xyz) {
+  if (!std::isfinite(xyz.X + xyz.Y + xyz.Z)) {
+    std::ostringstream o;
+    o << "xyz = (" << xyz.X << ", " << xyz.Y << ", " << xyz.Z << "): not finite";
+    throw Error(ErrorCode::kInvalidArgument, o.str());
+  }
   SrgbColour out;
   out.linear = xyz_to_linear_srgb(xyz);
   const double ch[3] = {out.linear.r, out.linear.g, out.linear.b};

@@ -150,6 +150,7 @@ TEST(Srgb, GamutClippingIsReported) {
   EXPECT_FALSE(g.clipped);
   EXPECT_EQ(g.excess, 0.0);
   EXPECT_EQ(g.rgb8[0], g.rgb8[2]);
+  EXPECT_THROW(xyz_to_srgb(Xyz{std::nan(""), 1, 1}), Error);
 }
 
 TEST(Bradford, MatchesLindbloomsD50ToD65Matrix) {

@@ -13,6 +13,7 @@
 //   clipped to [0, 1] per channel, `clipped` (any channel outside [0, 1] by more than 1e-9) and
 //   `excess`, the largest distance of a linear channel outside [0, 1] (0 in gamut) — a caller
 //   shows an out-of-gamut colour as such. rgb8 is the encoded colour rounded to 0–255.
+//   Non-finite XYZ: Error(kInvalidArgument) naming the value.
 #pragma once
 
 #include <array>
