@@ -1,6 +1,6 @@
 appfab_add_library(color
   SOURCES spectrum.cpp cie.cpp colorimetry.cpp adaptation.cpp srgb.cpp difference.cpp band_responses.cpp
-          reconstruction.cpp reflectance_sets.cpp
+          reconstruction.cpp reflectance_sets.cpp band_colorimeter.cpp
   PUBLIC_LIBS appfab::core appfab::io Eigen3::Eigen)
 target_compile_definitions(appfab_color PRIVATE _USE_MATH_DEFINES)
 

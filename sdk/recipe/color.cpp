@@ -10,29 +10,27 @@
 
 namespace appfab::recipe {
 
+// Inside-to-inside ρ to the diffuse reflectance seen from air at normal incidence (color.h).
+double RecipeColorModel::reflectance_per_rho(double eta) {
+  return optics::fresnel_transmittance(1.0, eta, 1.0) * optics::rho_exit_normalization(eta);
+}
+
+namespace {
+const color::Reconstructor& checked(const fit::PigmentSet& pigments, const fit::ForwardModel& model,
+                                    const color::Reconstructor& r) {
+  pigments.validate();
+  model.validate();
+  check_band_centres(pigments.band_centres_nm, "pigments", r.responses().band_centres_nm, "band responses");
+  return r;
+}
+}  // namespace
+
 RecipeColorModel::RecipeColorModel(const fit::PigmentSet& pigments, const fit::ForwardModel& model,
                                    const color::Reconstructor& reconstructor,
                                    const color::Spectrum& illuminant)
-    : pigments_(pigments), model_(model), reconstructor_(reconstructor) {
-  pigments_.validate();
-  model_.validate();
-  check_band_centres(pigments_.band_centres_nm, "pigments", reconstructor_.responses().band_centres_nm,
-                     "band responses");
-  weights_ = color::tristimulus_weights(illuminant, reconstructor_.wavelengths_nm());
-  // Inside-to-inside ρ to the diffuse reflectance seen from air at normal incidence (color.h).
-  reflectance_per_rho_ =
-      optics::fresnel_transmittance(1.0, model_.eta, 1.0) * optics::rho_exit_normalization(model_.eta);
-  const Eigen::Index n = Eigen::Index(weights_.wx.size());
-  Eigen::Matrix<double, 3, Eigen::Dynamic> W(3, n);
-  for (Eigen::Index j = 0; j < n; ++j) {
-    W(0, j) = weights_.wx[std::size_t(j)];
-    W(1, j) = weights_.wy[std::size_t(j)];
-    W(2, j) = weights_.wz[std::size_t(j)];
-  }
-  // XYZ = W r, r = o + R v, v = s ρ (reconstruction.h): all linear, folded once.
-  xyz_matrix_ = reflectance_per_rho_ * (W * reconstructor_.matrix());
-  xyz_offset_ = W * reconstructor_.offset();
-}
+    : pigments_(pigments),
+      model_(model),
+      colorimeter_(checked(pigments, model, reconstructor), illuminant, reflectance_per_rho(model.eta)) {}
 
 RecipeColorModel RecipeColorModel::with_defaults(const fit::PigmentSet& pigments,
                                                  const fit::ForwardModel& model,
@@ -50,18 +48,14 @@ std::vector<double> RecipeColorModel::rho(const std::vector<double>& c, double t
   return out;
 }
 
-color::Xyz RecipeColorModel::xyz_from_rho(const double* rho) const {
-  const Eigen::Map<const Eigen::VectorXd> v(rho, xyz_matrix_.cols());
-  const Eigen::Vector3d x = xyz_offset_ + xyz_matrix_ * v;
-  return {x(0), x(1), x(2)};
-}
+color::Xyz RecipeColorModel::xyz_from_rho(const double* rho) const { return colorimeter_.xyz(rho); }
 
 color::Lab RecipeColorModel::lab_from_rho(const std::vector<double>& rho) const {
   if (rho.size() != num_bands())
     throw Error(ErrorCode::kInvalidArgument, "rho: " + std::to_string(rho.size()) +
                                                  " bands given, the pigments have " +
                                                  std::to_string(num_bands()));
-  return color::xyz_to_lab(xyz_from_rho(rho.data()), weights_.white);
+  return colorimeter_.lab(rho);
 }
 
 color::Lab RecipeColorModel::lab(const std::vector<double>& c, double thickness_mm) const {
@@ -73,14 +67,11 @@ color::Lab RecipeColorModel::lab(const Recipe& r) const {
 }
 
 color::SrgbColour RecipeColorModel::srgb(const std::vector<double>& c, double thickness_mm) const {
-  const std::vector<double> r = rho(c, thickness_mm);
-  return color::xyz_to_srgb(xyz_from_rho(r.data()), weights_.white);
+  return colorimeter_.srgb(rho(c, thickness_mm));
 }
 
 Eigen::VectorXd RecipeColorModel::spectrum(const std::vector<double>& c, double thickness_mm) const {
-  const std::vector<double> r = rho(c, thickness_mm);
-  return reconstructor_.reconstruct(reflectance_per_rho_ *
-                                    Eigen::Map<const Eigen::VectorXd>(r.data(), Eigen::Index(r.size())));
+  return colorimeter_.spectrum(rho(c, thickness_mm));
 }
 
 }  // namespace appfab::recipe

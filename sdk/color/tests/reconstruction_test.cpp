@@ -1,6 +1,9 @@
 // Band responses and spectral reconstruction (basis + least squares, Wiener).
 #include "appfab/color/reconstruction.h"
 
+#include "appfab/color/band_colorimeter.h"
+#include "appfab/color/cie.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -116,6 +119,32 @@ TEST(ReflectanceSets, LoadOnTheGrid) {
   EXPECT_EQ(v.cols(), 170);
   EXPECT_GE(m.minCoeff(), 0.0);
   EXPECT_LE(v.maxCoeff(), 1.0);
+}
+
+}  // namespace
+}  // namespace appfab::color
+
+namespace appfab::color {
+namespace {
+
+TEST(BandColorimeter, EqualsReconstructionThenTristimulusSum) {
+  const BandResponses h = gaussian_band_responses(kBands);
+  const Reconstructor r = default_reconstructor(h);
+  const Spectrum a = illuminant("A");
+  const BandColorimeter c(r, a, 0.9);
+  const std::vector<double> v{0.2, 0.35, 0.5, 0.45, 0.3};
+  Eigen::VectorXd scaled = 0.9 * Eigen::Map<const Eigen::VectorXd>(v.data(), 5);
+  const Eigen::VectorXd spectrum = r.reconstruct(scaled);
+  const TristimulusWeights w = tristimulus_weights(a, r.wavelengths_nm());
+  const Xyz expected = w.xyz(std::vector<double>(spectrum.data(), spectrum.data() + spectrum.size()));
+  const Xyz got = c.xyz(v);
+  EXPECT_NEAR(got.X, expected.X, 1e-10);
+  EXPECT_NEAR(got.Y, expected.Y, 1e-10);
+  EXPECT_NEAR(got.Z, expected.Z, 1e-10);
+  EXPECT_LT((c.spectrum(v) - spectrum).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_NEAR(c.white().Y, 100.0, 1e-10);
+  EXPECT_THROW(c.lab({0.5, 0.5}), Error);
+  EXPECT_THROW(BandColorimeter(r, a, 0.0), Error);
 }
 
 }  // namespace

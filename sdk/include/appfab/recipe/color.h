@@ -8,8 +8,9 @@
 //   the model; the tables of RhoTable::for_eta do), the reconstructor and the tristimulus weights of
 //   the illuminant on the reconstructor's grid. The reconstructor's band centres must match the
 //   pigment set's (core/bands.h, 0.5 nm), else Error(kInvalidArgument) naming both.
-//   Because reconstruction and the XYZ sum are both linear, XYZ = W (o + R ρ) is precomputed as a
-//   3 × bands matrix and an offset: lab() costs the ρ lookups and a 3 × bands product.
+//   Because reconstruction and the XYZ sum are both linear, XYZ = W (o + R s ρ) is precomputed as a
+//   3 × bands matrix and an offset (color::BandColorimeter): lab() costs the ρ lookups and a
+//   3 × bands product.
 //   c is the full concentration vector in components order, base included (fit::PigmentSet::
 //   concentration_vector builds it from a recipe's fractions); thickness_mm > 0 or +inf.
 //   Errors from PigmentSet::mix and the ρ table (concentrations, albedo range) pass through.
@@ -28,6 +29,7 @@
 #include <string_view>
 #include <vector>
 
+#include "appfab/color/band_colorimeter.h"
 #include "appfab/color/colorimetry.h"
 #include "appfab/color/reconstruction.h"
 #include "appfab/color/srgb.h"
@@ -57,21 +59,20 @@ class RecipeColorModel {
   Eigen::VectorXd spectrum(const std::vector<double>& c, double thickness_mm) const;
 
   const fit::PigmentSet& pigments() const { return pigments_; }
-  const color::Reconstructor& reconstructor() const { return reconstructor_; }
-  const color::TristimulusWeights& weights() const { return weights_; }
-  const color::Xyz& white() const { return weights_.white; }
+  const color::Reconstructor& reconstructor() const { return colorimeter_.reconstructor(); }
+  const color::TristimulusWeights& weights() const { return colorimeter_.weights(); }
+  const color::Xyz& white() const { return colorimeter_.white(); }
+  // The colour of any ρ vector (a measurement's ρ̄ too), with the scale below.
+  const color::BandColorimeter& colorimeter() const { return colorimeter_; }
   std::size_t num_bands() const { return pigments_.num_bands(); }
   // R / ρ = F_t(0) (1 − 2C1(1/η)) for the model's η (above).
-  double reflectance_per_rho() const { return reflectance_per_rho_; }
+  double reflectance_per_rho() const { return colorimeter_.reflectance_per_value(); }
+  static double reflectance_per_rho(double eta);
 
  private:
   fit::PigmentSet pigments_;
   fit::ForwardModel model_;
-  color::Reconstructor reconstructor_;
-  color::TristimulusWeights weights_;
-  double reflectance_per_rho_ = 1.0;
-  Eigen::Matrix<double, 3, Eigen::Dynamic> xyz_matrix_;  // W R · reflectance_per_rho
-  Eigen::Vector3d xyz_offset_;                           // W o
+  color::BandColorimeter colorimeter_;  // reconstruction and XYZ folded into 3 × bands
 };
 
 }  // namespace appfab::recipe
