@@ -1,13 +1,14 @@
 // Band responses and spectral reconstruction (basis + least squares, Wiener).
 #include "appfab/color/reconstruction.h"
 
-#include "appfab/color/band_colorimeter.h"
-#include "appfab/color/cie.h"
-
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
+#include "appfab/color/band_colorimeter.h"
+#include "appfab/color/cie.h"
+#include "appfab/color/difference.h"
 #include "appfab/color/reflectance_sets.h"
 #include "appfab/core/error.h"
 
@@ -145,6 +146,36 @@ TEST(BandColorimeter, EqualsReconstructionThenTristimulusSum) {
   EXPECT_NEAR(c.white().Y, 100.0, 1e-10);
   EXPECT_THROW(c.lab({0.5, 0.5}), Error);
   EXPECT_THROW(BandColorimeter(r, a, 0.0), Error);
+}
+
+}  // namespace
+}  // namespace appfab::color
+
+namespace appfab::color {
+namespace {
+
+TEST(Reconstruction, HeldBackMunsellSpectraComeBackWithinTheDocumentedError) {
+  // docs/colour.md (bench_color_reconstruction): trained on the even Munsell half, the odd half
+  // comes back at mean ΔE00 0.52, p95 1.33 under D65 with the default method. A person barely
+  // sees ΔE00 1: the mean must stay below 0.6 and the p95 below 1.5.
+  const BandResponses h = gaussian_band_responses(kBands);
+  const Eigen::MatrixXd m = reflectance_set("munsell");
+  Eigen::MatrixXd train(m.rows(), (m.cols() + 1) / 2), held(m.rows(), m.cols() / 2);
+  for (Eigen::Index i = 0; i < m.cols(); ++i) (i % 2 == 0 ? train.col(i / 2) : held.col(i / 2)) = m.col(i);
+  const Reconstructor r = Reconstructor::train(h, train, {});
+  const TristimulusWeights w = tristimulus_weights(illuminant("D65"), h.wavelengths_nm);
+  std::vector<double> de;
+  for (Eigen::Index i = 0; i < held.cols(); ++i) {
+    const Eigen::VectorXd est = r.reconstruct(h.apply(held.col(i)));
+    de.push_back(ciede2000(w.lab(std::vector<double>(held.col(i).data(), held.col(i).data() + held.rows())),
+                           w.lab(std::vector<double>(est.data(), est.data() + est.size()))));
+  }
+  std::sort(de.begin(), de.end());
+  double mean = 0;
+  for (double e : de) mean += e;
+  mean /= double(de.size());
+  EXPECT_LT(mean, 0.6);
+  EXPECT_LT(de[std::size_t(0.95 * double(de.size() - 1) + 0.5)], 1.5);
 }
 
 }  // namespace
