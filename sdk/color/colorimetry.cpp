@@ -10,7 +10,7 @@
 namespace appfab::color {
 
 namespace {
-// CIE 15:2004 §8.2.1 with the exact rational constants (ε = (6/29)³, κ = (29/3)³).
+// CIE 15:2004 CIELAB with the exact rational constants (ε = (6/29)³, κ = (29/3)³).
 constexpr double kEpsilon = 216.0 / 24389.0;
 constexpr double kKappa = 24389.0 / 27.0;
 double f_lab(double t) { return t > kEpsilon ? std::cbrt(t) : (kKappa * t + 16.0) / 116.0; }
@@ -85,7 +85,7 @@ Xyz TristimulusWeights::xyz(const std::vector<double>& r) const {
 }
 
 namespace {
-// Σ S ȳ over the CMF grid (the normalisation k = 100 / this, CIE 15:2004 eq. 7.2).
+// Σ S ȳ over the CMF grid (the normalisation k = 100 / this, CIE 15:2004).
 std::vector<double> illuminant_on_cmf_grid(const Spectrum& illuminant) {
   validate_spectrum(illuminant, "illuminant", SpectrumRules{50.0, true, 2});
   return illuminant.sample(cie1931_2deg().wavelengths_nm);

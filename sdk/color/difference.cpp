@@ -11,7 +11,7 @@ double delta_e_ab(const Lab& p, const Lab& q) {
   return std::sqrt(dL * dL + da * da + db * db);
 }
 
-// Sharma, Wu & Dalal (2005), their step-by-step implementation notes (§ "Implementation").
+// Sharma, Wu & Dalal (2005), their step-by-step implementation notes.
 double ciede2000(const Lab& p, const Lab& q, double kL, double kC, double kH) {
   require(kL > 0 && std::isfinite(kL), "kL", kL, "must be finite and > 0");
   require(kC > 0 && std::isfinite(kC), "kC", kC, "must be finite and > 0");
@@ -80,7 +80,7 @@ MetamerismReport metamerism_index(const std::vector<double>& r1, const std::vect
   const Lab la = xyz_to_lab(a_test, test.white);
   m.delta_e00_test = ciede2000(la, xyz_to_lab(b_test, test.white));
   auto ratio = [](double x, double y) { return y > 0 ? x / y : 1.0; };
-  // CIE 15:2004 §9.2.2: multiplicative correction of the second sample for the reference mismatch.
+  // Multiplicative correction of the second sample for the mismatch under the reference.
   const Xyz b_corr{b_test.X * ratio(a_ref.X, b_ref.X), b_test.Y * ratio(a_ref.Y, b_ref.Y),
                    b_test.Z * ratio(a_ref.Z, b_ref.Z)};
   m.index = ciede2000(la, xyz_to_lab(b_corr, test.white));

@@ -11,7 +11,7 @@
 namespace appfab::color {
 
 namespace {
-// IEC 61966-2-1:1999 §5.2 (linear RGB → XYZ, white D65).
+// IEC 61966-2-1:1999 (linear RGB → XYZ, white D65).
 constexpr Matrix3 kRgbToXyz{{{0.4124, 0.3576, 0.1805}, {0.2126, 0.7152, 0.0722}, {0.0193, 0.1192, 0.9505}}};
 Matrix3 invert(const Matrix3& m) {
   const double a = m[0][0], b = m[0][1], c = m[0][2], d = m[1][0], e = m[1][1], f = m[1][2], g = m[2][0],
@@ -28,7 +28,7 @@ const Matrix3& xyz_to_rgb_matrix() {
 }
 }  // namespace
 
-// IEC 61966-2-1 eq. 5: 12.92 C below 0.0031308, 1.055 C^(1/2.4) − 0.055 above; odd extension.
+// IEC 61966-2-1: 12.92 C below 0.0031308, 1.055 C^(1/2.4) − 0.055 above; odd extension.
 double srgb_encode(double c) {
   const double a = std::abs(c);
   const double e = a <= 0.0031308 ? 12.92 * a : 1.055 * std::pow(a, 1.0 / 2.4) - 0.055;

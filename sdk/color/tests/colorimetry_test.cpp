@@ -16,9 +16,9 @@ namespace appfab::color {
 namespace {
 
 TEST(Whites, D65AndAFromTheCieTablesMatchCie15) {
-  // CIE 15:2004 Table T.3 (2° observer): D65 x 0.31272 y 0.32903, X 95.047 Z 108.883;
-  // A x 0.44757 y 0.40745, X 109.850 Z 35.585. Chromaticities to 2e-5: the table's 5 decimals
-  // and CIE 15's summation at 5 nm over 380–780 nm against ours at 1 nm over 360–830 nm (§7.1).
+  // CIE 15:2004, colorimetric data of the CIE illuminants (2° observer): D65 x 0.31272 y 0.32903, X 95.047 Z
+  // 108.883; A x 0.44757 y 0.40745, X 109.850 Z 35.585. Chromaticities to 2e-5: the table's 5 decimals and
+  // CIE 15's summation at 5 nm over 380–780 nm against ours at 1 nm over 360–830 nm.
   const Xyz d65 = white_point(illuminant("D65")), a = white_point(illuminant("A"));
   EXPECT_NEAR(d65.Y, 100.0, 1e-9);
   EXPECT_NEAR(d65.X, 95.047, 0.002);
@@ -39,7 +39,7 @@ TEST(Lab, WhiteIsL100AndMidGreyIsL50) {
   EXPECT_NEAR(l.L, 100.0, 1e-12);
   EXPECT_NEAR(l.a, 0.0, 1e-12);
   EXPECT_NEAR(l.b, 0.0, 1e-12);
-  // L* = 50 at Y/Yn = (66/116)³ (CIE 15:2004 eq. 8.1).
+  // L* = 50 at Y/Yn = (66/116)³ (the CIELAB definition, CIE 15:2004).
   const double t = std::pow(66.0 / 116.0, 3);
   EXPECT_NEAR(xyz_to_lab({w.X * t, w.Y * t, w.Z * t}, w).L, 50.0, 1e-12);
   // Below the cube-root branch: L* = κ Y/Yn = 903.2963 Y/Yn.
@@ -112,7 +112,7 @@ TEST(Srgb, PrimariesAndWhiteAreThoseOfIec61966) {
 }
 
 TEST(Srgb, TransferFunctionPublishedValues) {
-  // IEC 61966-2-1 eq. (5): the two branches meet at 0.0031308 ↔ 0.04045.
+  // IEC 61966-2-1 transfer function: the two branches meet at 0.0031308 ↔ 0.04045.
   EXPECT_NEAR(srgb_encode(0.0031308), 0.040449936, 1e-8);
   EXPECT_NEAR(srgb_decode(0.04045), 0.0031308, 1e-7);
   EXPECT_NEAR(srgb_decode(0.5), 0.214041140, 1e-9);

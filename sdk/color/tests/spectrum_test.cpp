@@ -64,7 +64,7 @@ TEST(SpectrumErrors, MalformedCellsNameLineAndField) {
 TEST(CieData, TablesLoadWithTheirProvenance) {
   const auto& cmf = cie1931_2deg();
   ASSERT_EQ(cmf.wavelengths_nm.size(), 471u);
-  // CIE 1931 ȳ(555) = 1.000 and x̄(600) = 1.0622 (CIE 15:2004 Table T.4).
+  // CIE 1931 ȳ(555) = 1.000 and x̄(600) = 1.0622 (the CIE 1931 table, 1 nm).
   EXPECT_NEAR(cmf.y[555 - 360], 1.0, 1e-4);
   EXPECT_NEAR(cmf.x[600 - 360], 1.0622, 1e-4);
   EXPECT_NEAR(cie_d65().at(560), 100.0, 1e-9);

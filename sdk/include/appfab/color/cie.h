@@ -8,7 +8,7 @@
 //   every 1 nm, loaded once (S(560 nm) = 100). All are thread-safe and stay valid until exit.
 //   planck_radiance(λ, T): spectral radiance of a black body, W·sr⁻¹·m⁻² per m of wavelength,
 //   c1L = 2hc² = 1.191042972e-16 W·m²·sr⁻¹ and c2 = hc/k = 1.4388e-2 m·K — the c2 that CIE 15:2004
-//   (§3.1, illuminant A) prescribes, not CODATA's 1.438777e-2 (the two differ by 1.6e-5 relative).
+//   (illuminant A) prescribes, not CODATA's 1.438777e-2 (the two differ by 1.6e-5 relative).
 //   planck_illuminant(T, grid): relative SPD at the grid, normalised to 100 at 560 nm as the CIE
 //   normalises illuminants (so planck_illuminant(2856) is illuminant A).
 //   illuminant(name): "D65", "A", "E" (equal energy) or "planck:<T>" / "planck:<T>K" with T in

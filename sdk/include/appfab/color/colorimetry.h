@@ -1,12 +1,12 @@
-// Colorimetry: CIE XYZ of a reflectance under an illuminant (CIE 15:2004 §7), xyY, and CIELAB
-// (CIE 15:2004 §8.2.1).
+// Colorimetry: CIE XYZ of a reflectance under an illuminant (CIE 15:2004), xyY, and CIELAB
+// (CIE 15:2004).
 //
 // Contract
 //   Tristimulus values are relative: the perfect reflecting diffuser has Y = 100 under the
-//   illuminant in use (k = 100 / Σ S ȳ Δλ, CIE 15:2004 eq. 7.2), so Lab's white is that Xyz.
-//   Sums run over 360–830 nm every 1 nm (CIE 15:2004 §7.1, the CMF table's range and step); a
+//   illuminant in use (k = 100 / Σ S ȳ Δλ, CIE 15:2004), so Lab's white is that Xyz.
+//   Sums run over 360–830 nm every 1 nm (CIE 15:2004's recommended range and step, the CMF table's); a
 //   reflectance sampled on a coarser or shorter grid is interpolated linearly and its end values are
-//   held outside its range (§7.2.2).
+//   held outside its range (CIE 15:2004's extrapolation of truncated data).
 //   TristimulusWeights folds that sum, the illuminant and the interpolation into one 3 × n matrix for
 //   a reflectance grid of n wavelengths: xyz(r) = W r exactly equals reflectance_xyz() of the
 //   piecewise-linear spectrum through r. Build once, apply in ~3n multiply-adds.

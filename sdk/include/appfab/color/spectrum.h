@@ -8,7 +8,7 @@
 //   column, "'R.csv' column 's3'") and the wavelength at fault:
 //     "'R.csv' column 's3': wavelength 420 nm follows 400 nm: a gap of 20 nm exceeds 10 nm".
 //   at(λ) interpolates linearly between samples and holds the end values outside the range (the
-//   extrapolation CIE 15:2004 §7.2.2 recommends for colorimetry of truncated data).
+//   extrapolation CIE 15:2004 recommends for colorimetry of truncated data).
 //   read_spectrum_table(path, rules): '#' lines first (the provenance, kept), then a header row
 //   "wavelength_nm,<name>,...", then one row per wavelength; every column is validated with `rules`.
 //   Errors: Error(kIo) for a file that cannot be read, Error(kFormat) naming the file, line and
@@ -32,7 +32,7 @@ struct Spectrum {
   std::vector<double> values;
 
   std::size_t size() const { return wavelengths_nm.size(); }
-  // Linear interpolation; the end values outside [front, back] (CIE 15:2004 §7.2.2).
+  // Linear interpolation; the end values outside [front, back] (CIE 15:2004).
   double at(double wavelength_nm) const;
   // The spectrum sampled at each of `grid_nm` with at().
   std::vector<double> sample(const std::vector<double>& grid_nm) const;
