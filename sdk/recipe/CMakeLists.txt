@@ -1,10 +1,13 @@
 appfab_add_library(recipe
-  SOURCES recipe.cpp dilution.cpp
-  PUBLIC_LIBS appfab::core appfab::io nlohmann_json::nlohmann_json)
+  SOURCES recipe.cpp dilution.cpp color.cpp
+  PUBLIC_LIBS appfab::core appfab::io appfab::color appfab::fit nlohmann_json::nlohmann_json)
 
-appfab_add_test(recipe_tests SOURCES tests/recipe_test.cpp tests/dilution_test.cpp LIBS appfab::recipe)
+appfab_add_test(recipe_tests SOURCES tests/recipe_test.cpp tests/dilution_test.cpp tests/color_test.cpp LIBS appfab::recipe)
 
 # Weight limits of the dilution plan (docs/conventions.md, "Work limits").
 if(TARGET recipe_tests)
   target_sources(recipe_tests PRIVATE tests/limits_test.cpp)
 endif()
+
+# The colour of one recipe, P_Lab(c, d) (§3.7.1; docs/colour.md).
+appfab_add_benchmark(bench_recipe_color SOURCES bench/color_bench.cpp LIBS appfab::recipe)
