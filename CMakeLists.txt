@@ -49,6 +49,9 @@ endif()
 set(APPFAB_DATA_DIR ${CMAKE_SOURCE_DIR}/data CACHE PATH "Project data directory")
 
 # Order follows the dependency arrows: firmware/core (compiler only) -> sdk -> geometry -> host_tools.
+if(APPFAB_BUILD_TESTS)
+  add_subdirectory(tests/support)  # helpers every test links, module unit tests included
+endif()
 add_subdirectory(firmware)
 add_subdirectory(sdk)
 add_subdirectory(geometry)

@@ -2,10 +2,7 @@
 if(NOT APPFAB_BUILD_TESTS)
   return()
 endif()
-add_library(appfab_test_support STATIC support/run_command.cpp)
-target_include_directories(appfab_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
-appfab_target_defaults(appfab_test_support)
-target_compile_definitions(appfab_test_support PRIVATE APPFAB_TEST_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+# The test support library (appfab_test_support) is tests/support/CMakeLists.txt, configured first.
 
 appfab_add_test(cli_tests SOURCES cli/cli_test.cpp LIBS appfab_test_support nlohmann_json::nlohmann_json)
 add_dependencies(cli_tests appfab)
@@ -48,6 +45,30 @@ appfab_add_test(cam_routes_cli_tests SOURCES cam/cam_routes_cli_test.cpp
   LIBS appfab_test_support nlohmann_json::nlohmann_json LABELS cam)
 add_dependencies(cam_routes_cli_tests appfab)
 target_compile_definitions(cam_routes_cli_tests PRIVATE APPFAB_TEST_DATA_DIR="${APPFAB_DATA_DIR}")
+
+# The `appfab cam` commands as a user runs them (plan, verify, errors), on the cam tests' synthetic surfaces.
+appfab_add_test(cam_cli_tests SOURCES cam/cam_cli_test.cpp
+  LIBS appfab::cam appfab_test_support nlohmann_json::nlohmann_json)
+target_include_directories(cam_cli_tests PRIVATE ${PROJECT_SOURCE_DIR}/geometry/cam/tests)
+add_dependencies(cam_cli_tests appfab)
+
+# LinuxCNC's standalone rs274 interpreter, unpacked (never installed) by scripts/fetch-rs274 (run by
+# scripts/setup) into <repo>/.cache/rs274. The test is always registered; it looks for the tree when
+# it runs and reports itself SKIPPED (exit 77), saying how to get it, when the tree is missing.
+set(APPFAB_RS274_ROOT "${PROJECT_SOURCE_DIR}/.cache/rs274" CACHE PATH
+    "dpkg -x of linuxcnc-uspace + libboost-python1.74.0 (scripts/fetch-rs274)")
+add_test(NAME cam_gcode_rs274
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cam/rs274_check.sh $<TARGET_FILE:appfab> ${APPFAB_RS274_ROOT})
+set_tests_properties(cam_gcode_rs274 PROPERTIES TIMEOUT 120 LABELS cam SKIP_RETURN_CODE 77)
+
+# The `appfab optics` commands end to end: JSON fields, known values, errors.
+appfab_add_test(optics_cli_tests SOURCES optics/optics_cli_test.cpp
+  LIBS appfab_test_support nlohmann_json::nlohmann_json)
+add_dependencies(optics_cli_tests appfab)
+
+# The fit / recipe / dilution / bench commands chained as a user runs them.
+appfab_add_test(fit_cli_tests SOURCES fit/fit_cli_test.cpp LIBS appfab_test_support appfab::io nlohmann_json::nlohmann_json)
+add_dependencies(fit_cli_tests appfab)
 
 add_subdirectory(fuzz)
 

@@ -11,11 +11,6 @@ appfab_add_test(fit_eta_tests SOURCES tests/eta_test.cpp LIBS appfab::fit)
 
 appfab_add_benchmark(bench_fit SOURCES bench/fit_bench.cpp LIBS appfab::fit)
 
-if(APPFAB_BUILD_TESTS)
-  appfab_add_test(fit_cli_tests SOURCES tests/cli_test.cpp LIBS appfab_test_support appfab::io nlohmann_json::nlohmann_json)
-  add_dependencies(fit_cli_tests appfab)
-endif()
-
 # Concentration, weight and size limits of the fitters' inputs.
 if(TARGET fit_tests)
   target_sources(fit_tests PRIVATE tests/limits_test.cpp)

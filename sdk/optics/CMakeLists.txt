@@ -6,13 +6,6 @@ appfab_add_test(optics_tests
   SOURCES tests/fresnel_test.cpp tests/qd_test.cpp tests/mc_test.cpp tests/rte_test.cpp tests/rho_table_test.cpp
   LIBS appfab::optics appfab::io)
 
-# The `appfab optics` command line, end to end (needs the appfab executable and the test support library).
-if(APPFAB_BUILD_TESTS)
-  appfab_add_test(optics_cli_tests SOURCES tests/optics_cli_test.cpp
-    LIBS appfab_test_support nlohmann_json::nlohmann_json)
-  add_dependencies(optics_cli_tests appfab)
-endif()
-
 appfab_add_benchmark(bench_optics SOURCES bench/bench_optics.cpp LIBS appfab::optics)
 
 # Photon-count and extinction limits (docs/conventions.md, "Work limits").
