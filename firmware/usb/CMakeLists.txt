@@ -12,7 +12,7 @@ endif()
 
 appfab_add_test(fwusb_tests SOURCES tests/framing_test.cpp tests/device_test.cpp LIBS appfab::fwusb)
 
-# Boards owned by the USB work (added from here so firmware/boards/ stays the firmware issue's file).
+# Boards that need the USB device layer (added from here, so firmware/boards/ lists only the core's boards).
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/../boards/linux-gadget/CMakeLists.txt)
   add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../boards/linux-gadget ${CMAKE_CURRENT_BINARY_DIR}/linux-gadget)
 endif()

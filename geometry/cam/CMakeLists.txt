@@ -11,7 +11,7 @@ appfab_add_test(cam_tests
 
 appfab_add_benchmark(bench_cam SOURCES bench/dropcutter_bench.cpp LIBS appfab::cam)
 
-# The lens issue's output through the CAM (needs the lens module).
+# A designed lens (geometry/lens) through the CAM (needs the lens module).
 if(TARGET cam_tests AND TARGET appfab_lens)
   target_sources(cam_tests PRIVATE tests/lens_cam_test.cpp)
   target_link_libraries(cam_tests PRIVATE appfab::lens)

@@ -1,4 +1,4 @@
-// Roughing with a flat end mill (issue 8; contract in appfab/cam/toolpath.h).
+// Roughing with a flat end mill (spec §4.5; contract in appfab/cam/toolpath.h).
 //
 // The finishing V-bit cuts only up to its cone's length above its tip; past a wall taller than that
 // its tip drops to the floor while its shank still stands beside the wall, so every bit of stock

@@ -22,7 +22,7 @@ target_link_libraries(appfab PRIVATE appfab::optics)
 target_sources(appfab PRIVATE cmd_fit.cpp cmd_recipe.cpp cmd_bench.cpp)
 target_link_libraries(appfab PRIVATE appfab::fit)
 
-# cam (issue 8): toolpaths for the mill.
+# cam (spec §4.5, geometry/cam/README.md): toolpaths for the mill.
 target_sources(appfab PRIVATE cmd_cam.cpp)
 target_link_libraries(appfab PRIVATE appfab::cam)
 
@@ -30,11 +30,11 @@ target_link_libraries(appfab PRIVATE appfab::cam)
 target_sources(appfab PRIVATE cmd_capture.cpp cmd_measure.cpp)
 target_link_libraries(appfab PRIVATE appfab::calibration)
 
-# appfab device list, and the usb:/hid: schemes for every device command (issue 6).
+# appfab device list, and the usb:/hid: schemes for every device command (sdk/usb, firmware/usb/README.md).
 target_sources(appfab PRIVATE cmd_device_usb.cpp)
 target_link_libraries(appfab PRIVATE appfab::usb_link)
 
-# lens (issue 7): steganographic lens design and simulation.
+# lens (spec §4.3, docs/lens.md): steganographic lens design and simulation.
 target_sources(appfab PRIVATE cmd_lens.cpp)
 target_link_libraries(appfab PRIVATE appfab::lens appfab::mesh)
 

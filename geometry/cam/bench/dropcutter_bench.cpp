@@ -1,5 +1,5 @@
 // Drop-cutter throughput on a 100 x 100 mm lens height map at 0.05 mm (2000 x 2000 samples), the
-// issue's reference case (OpenCAMLib: ~2,000 toolpoints/s per core with a 1 mm ball, ~850 with a
+// planner's reference case (OpenCAMLib: ~2,000 toolpoints/s per core with a 1 mm ball, ~850 with a
 // 30-degree V-bit, on a 100k-triangle mesh of that lens).
 //   bench_cam --benchmark_filter=Line   raster lines (the planner's path), toolpoints/s = items/s
 //   bench_cam --benchmark_filter=TipAt  single toolpoints at arbitrary positions (adaptive refinement)

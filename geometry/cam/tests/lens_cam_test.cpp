@@ -1,4 +1,4 @@
-// The lens issue's output through the CAM: design a small source-optimised lens (lens/design.h),
+// A designed lens through the CAM: design a small source-optimised lens (lens/design.h),
 // write its lens.json + EXR, plan roughing + V-bit finishing from the lens.json, and verify the
 // RML-1 file independently.
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 # timeout: 240
-# The firmware issue's HIL scenarios (bin/appfab_hil, rig "usb") against the linux-gadget board,
+# The firmware's HIL scenarios (bin/appfab_hil, rig "usb") against the linux-gadget board,
 # once over usb: (vendor bulk, libusb) and once over hid: (hidraw, hidapi). long_program is left
 # out: on a real-time board it takes ten real minutes (it runs on the sim rig in simulated time).
 . /scenarios/gadget.inc

@@ -1,5 +1,5 @@
 // End-to-end on the virtual instrument: the calibration chain against what the virtual camera
-// rendered (issue 5), LED drift, and bad inputs.
+// rendered (docs/capture_validation.md §1), LED drift, and bad inputs.
 #include "appfab/calibration/virtual_instrument.h"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// HDR assembly throughput: 1600×1200 16-bit frames, 6 exposures (issue 5).
+// HDR assembly throughput: 1600×1200 16-bit frames, 6 exposures (docs/capture_validation.md §4).
 #include <benchmark/benchmark.h>
 
 #include <random>

@@ -5,7 +5,7 @@
 //   BM_LocalRecipe        the same followed by the local method (§3.6, up to 5 rounds)
 //   BM_FindFitRange/n     the §3.5.2 fit range of an n-sample profile (e^{-r/2}/r, a curved first 10 %),
 //                         no set-up; O(n) (it was O(n^2): 10^6 samples never finished)
-// Targets from the issue: pigments < 5 s, global recipe < 1 s, local recipe < 10 s on 2 cores.
+// Targets (docs/fit_validation.md): pigments < 5 s, global recipe < 1 s, local recipe < 10 s on 2 cores.
 // CPU time is the whole process (the band fits run on worker threads); real time is wall clock.
 #include <benchmark/benchmark.h>
 

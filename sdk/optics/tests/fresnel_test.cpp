@@ -43,7 +43,8 @@ TEST(Fresnel, TotalInternalReflectionAndReciprocity) {
 }
 
 TEST(Fresnel, MomentsMatchPublishedValues) {
-  // Issue 9 / note §1: eta = 1.4 -> 2C1 = 0.52899, 3C2 = 0.38878, A = 2.9485.
+  // Exact moments by quadrature (d'Eon & Irving 2011, quantized diffusion; docs/optics.md):
+  // eta = 1.4 -> 2C1 = 0.52899, 3C2 = 0.38878, A = 2.9485.
   EXPECT_NEAR(fresnel_moment_2c1(1.4), 0.52899, 1e-5);
   EXPECT_NEAR(fresnel_moment_3c2(1.4), 0.38878, 1e-5);
   EXPECT_NEAR(boundary_a(1.4), 2.9485, 1e-4);

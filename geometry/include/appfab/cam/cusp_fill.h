@@ -1,5 +1,5 @@
 // Cusp fill: extra finishing lines where a raster leaves more than its scallop above the best
-// surface its tool can leave (issue 8, spec §4.5).
+// surface its tool can leave (spec §4.5).
 //
 // Contract
 //   Grid. Everything is on the drop-cutter's map grid (DropCutter::map(): nx x ny samples at

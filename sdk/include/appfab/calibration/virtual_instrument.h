@@ -1,5 +1,5 @@
 // The virtual instrument: the sim firmware + the virtual bench camera + capture sessions +
-// calibration, with ground truth (issue 5). `appfab measure --virtual` runs it.
+// calibration, with ground truth (spec §3.4; docs/capture_validation.md). `appfab measure --virtual` runs it.
 //
 // Contract
 //   A VirtualSample ("format": "appfab.virtual_sample", docs/formats.md) gives, per band, the

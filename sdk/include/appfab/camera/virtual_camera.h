@@ -1,5 +1,5 @@
 // VirtualBenchCamera — renders what the measurement camera would see for a virtual sample with
-// known optics, so that a simulated instrument run has ground truth (issue 5).
+// known optics, so that a simulated instrument run has ground truth (spec §3.4; docs/capture_validation.md).
 //
 // Contract
 //   The image follows the device geometry (camera/device_geometry.h) and the LED state at the

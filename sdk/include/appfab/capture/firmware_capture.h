@@ -1,6 +1,6 @@
 // Capturing through the instrument's firmware: a program (appfab.program) runs on a device
 // (appfab::Device: the sim firmware, QEMU, USB) and every EXPOSURE event it reports becomes a frame
-// of the session, rendered or delivered for the LED state the firmware reports (issue 5).
+// of the session, rendered or delivered for the LED state the firmware reports (spec §3.4).
 //
 // Contract
 //   plan_from_program(p) is the capture plan a program amounts to: one session step per program
