@@ -56,7 +56,7 @@
 namespace appfab::cam {
 
 // The most toolpoints one operation of a plan may have (estimated before planning): about 17 us of
-// planning each (geometry/cam/README.md: the 100 mm lens, 4.6e6 toolpoints in 78.9 s CPU), so 5e7
+// planning each (docs/cam_validation.md §1: the 100 mm lens, 4.6e6 toolpoints in 78.9 s CPU), so 5e7
 // is some 14 minutes of planning, up to 2 GB of moves, and 14 hours of milling at 10 mm/s with
 // 0.01 mm between toolpoints (docs/conventions.md, "Work limits").
 inline constexpr double kMaxPlanToolpoints = 5e7;
