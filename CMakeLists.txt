@@ -45,7 +45,7 @@ if(APPFAB_BUILD_TESTS)
   enable_testing()
 endif()
 
-# Data shipped with the project (CIE tables, ρ tables, machine profiles, examples).
+# Data shipped with the project (CIE tables in data/color/, ρ tables, machine profiles, examples).
 set(APPFAB_DATA_DIR ${CMAKE_SOURCE_DIR}/data CACHE PATH "Project data directory")
 
 # Order follows the dependency arrows: firmware/core (compiler only) -> sdk -> geometry -> host_tools.
