@@ -8,8 +8,8 @@
 #include <tuple>
 
 #include "appfab/core/error.h"
-#include "appfab/core/progress.h"
 #include "appfab/core/parallel.h"
+#include "appfab/core/progress.h"
 
 namespace appfab::lens {
 
@@ -69,13 +69,10 @@ __attribute__((target_clones("avx2", "default"))) void correlate(const float* ti
 // − 1/m² (m2r = m² − R_y², rx2[k] = R_x², inv_m2 = 1/m²; 1e30 where the denominator is ≤ 0).
 // The division is done for every k (its result is discarded where the denominator is ≤ 0), so the
 // loop vectorises (AVX2 clone: 4 doubles a step); every value is the same IEEE operation either way.
-__attribute__((target_clones("avx2", "default"))) void score_row(int wx, int p, double t_sq, double m2r,
-                                                                 double inv_m2, double lambda,
-                                                                 const double* __restrict rx2,
-                                                                 const double* __restrict sat_top,
-                                                                 const double* __restrict sat_bot,
-                                                                 const float* __restrict acc,
-                                                                 float* __restrict row) {
+__attribute__((target_clones("avx2", "default"))) void score_row(
+    int wx, int p, double t_sq, double m2r, double inv_m2, double lambda, const double* __restrict rx2,
+    const double* __restrict sat_top, const double* __restrict sat_bot, const float* __restrict acc,
+    float* __restrict row) {
   for (int k = 0; k < wx; ++k) {
     const double denom = m2r - rx2[k];
     const double inside = 1.0 / denom - inv_m2;

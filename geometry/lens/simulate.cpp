@@ -10,8 +10,8 @@
 #include <thread>
 
 #include "appfab/core/error.h"
-#include "appfab/core/progress.h"
 #include "appfab/core/parallel.h"
+#include "appfab/core/progress.h"
 
 namespace appfab::lens {
 

@@ -12,8 +12,8 @@
 #include <atomic>
 #include <vector>
 
-#include "appfab/fit/forward.h"
 #include "appfab/core/parallel.h"
+#include "appfab/fit/forward.h"
 
 namespace appfab::fit {
 
@@ -46,8 +46,8 @@ inline bool residuals_and_partials(const ForwardModel& model, const BandTarget& 
 
 // All samples of one band in one residual block: parameter block k = {σs, σa} of the k-th component
 // present, conc[m][k] its concentration in sample m (0 where absent). The samples are evaluated in
-// parallel (parallel_for, appfab/core/parallel.h), each writing only its own residual rows, so one evaluation is the
-// same whatever the thread count (Ceres sees a single block and sums its cost in one order).
+// parallel (parallel_for, appfab/core/parallel.h), each writing only its own residual rows, so one evaluation
+// is the same whatever the thread count (Ceres sees a single block and sums its cost in one order).
 class BandCost : public ceres::CostFunction {
  public:
   struct Sample {
@@ -68,7 +68,8 @@ class BandCost : public ceres::CostFunction {
       const Sample& s = samples_[m];
       const int n = s.target->num_residuals(), row0 = offset_[m];
       double ss = 0, sa = 0;
-      for (std::size_t k = 0; k < components_; ++k) ss += s.conc[k] * params[k][0], sa += s.conc[k] * params[k][1];
+      for (std::size_t k = 0; k < components_; ++k)
+        ss += s.conc[k] * params[k][0], sa += s.conc[k] * params[k][1];
       const double st = ss + sa;
       std::vector<double> da(jacobians ? n : 0), dt(jacobians ? n : 0);
       if (!(ss > 0) || !(st > 0) ||

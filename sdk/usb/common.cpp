@@ -127,8 +127,9 @@ void ReopeningTransport::reopen(int timeout_ms) {
     if (open_now()) return;
     close();
     if (Clock::now() >= deadline) {
-      throw Error(ErrorCode::kNotFound, want_.to_string() + ": " + kind_ + " device did not come back within " +
-                                            std::to_string(timeout_ms) + " ms");
+      throw Error(ErrorCode::kNotFound, want_.to_string() + ": " + kind_ +
+                                            " device did not come back within " + std::to_string(timeout_ms) +
+                                            " ms");
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
@@ -136,13 +137,14 @@ void ReopeningTransport::reopen(int timeout_ms) {
 
 void ReopeningTransport::require_connected() const {
   if (!connected()) {
-    throw Error(ErrorCode::kDevice,
-                (uri_.empty() ? want_.to_string() : uri_) + ": device gone (unplugged or reset); call reopen()");
+    throw Error(ErrorCode::kDevice, (uri_.empty() ? want_.to_string() : uri_) +
+                                        ": device gone (unplugged or reset); call reopen()");
   }
 }
 
 Error ReopeningTransport::timeout(const char* what, int timeout_ms) const {
-  return Error(ErrorCode::kTimeout, uri_ + ": " + what + " timed out after " + std::to_string(timeout_ms) + " ms");
+  return Error(ErrorCode::kTimeout,
+               uri_ + ": " + what + " timed out after " + std::to_string(timeout_ms) + " ms");
 }
 
 long long ReopeningTransport::remaining_ms(Clock::time_point deadline) {

@@ -35,9 +35,9 @@ class ReopeningTransport : public FrameTransport {
   virtual void close() = 0;
   virtual bool is_open() const = 0;
 
-  void require_connected() const;                               // kDevice once gone
-  Error timeout(const char* what, int timeout_ms) const;        // kTimeout naming the URI
-  static long long remaining_ms(Clock::time_point deadline);    // <= 0 once passed
+  void require_connected() const;                             // kDevice once gone
+  Error timeout(const char* what, int timeout_ms) const;      // kTimeout naming the URI
+  static long long remaining_ms(Clock::time_point deadline);  // <= 0 once passed
 
   DeviceUri want_;
   std::string kind_;        // "USB" or "HID", for messages

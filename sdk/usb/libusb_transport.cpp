@@ -70,7 +70,8 @@ int request_version(libusb_device_handle* h, int iface, uint8_t* out) {
 
 class LibusbTransport final : public ReopeningTransport {
  public:
-  LibusbTransport(DeviceUri uri, UsbOptions options) : ReopeningTransport(std::move(uri), "USB"), options_(options) {}
+  LibusbTransport(DeviceUri uri, UsbOptions options)
+      : ReopeningTransport(std::move(uri), "USB"), options_(options) {}
   ~LibusbTransport() override { close(); }
 
   void send(std::span<const uint8_t> frame, int timeout_ms) override {

@@ -30,8 +30,8 @@ void run_on_threads(int requested, Worker&& worker) {
 
 template <typename F>
 void parallel_for(std::size_t n, int threads, F&& f) {
-  const std::size_t t = std::clamp<std::size_t>(static_cast<std::size_t>(std::max(threads, 1)), 1,
-                                                std::max<std::size_t>(n, 1));
+  const std::size_t t =
+      std::clamp<std::size_t>(static_cast<std::size_t>(std::max(threads, 1)), 1, std::max<std::size_t>(n, 1));
   if (t <= 1) {
     for (std::size_t i = 0; i < n; ++i) f(i);
     return;
