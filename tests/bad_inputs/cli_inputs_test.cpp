@@ -16,11 +16,6 @@
 namespace appfab::testing {
 namespace {
 
-const std::string& appfab() {
-  static const std::string path = bin_path("appfab");
-  return path;
-}
-
 struct CliCase {
   std::string name;
   std::vector<std::string> args;  // "{F}" stands for the hostile file
@@ -67,7 +62,7 @@ TEST(CliBadInput, RecipeRefusesPigmentsAtOtherBandCentres) {
   const std::string pigments = dir / "pigments.json", recipe_path = dir / "r.json", target = dir / "t.json";
   fit::write_pigments(pigments, fit::table_a3_pigments());
   recipe::Recipe r;
-  r.name = "t";
+  r.name = std::string("t");  // not = "t": GCC 12 -O3 reports a false -Wrestrict on that assignment
   r.concentrations = {{"white", 1e-3}, {"red", 1e-4}};
   r.thickness_mm = 10;
   recipe::write_recipe(recipe_path, r);

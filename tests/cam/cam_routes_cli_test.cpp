@@ -17,6 +17,7 @@
 #include <string>
 
 #include "run_command.h"
+#include "temp_dir.h"
 
 namespace appfab::testing {
 namespace {
@@ -25,9 +26,8 @@ namespace fs = std::filesystem;
 
 struct CamRoutes : ::testing::Test {
   std::string appfab = bin_path("appfab");
-  fs::path dir = fs::temp_directory_path() / ("appfab_cam_routes_" + std::to_string(::getpid()));
-  void SetUp() override { fs::create_directories(dir); }
-  void TearDown() override { fs::remove_all(dir); }
+  TempDir tmp{"appfab_cam_routes"};
+  const fs::path& dir = tmp.path;
 };
 
 TEST_F(CamRoutes, LensJsonExrAndStlPlanAndVerifyWithoutGouge) {

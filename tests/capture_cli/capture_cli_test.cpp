@@ -19,11 +19,6 @@ namespace appfab::testing {
 namespace {
 namespace fs = std::filesystem;
 
-const std::string& appfab() {
-  static const std::string path = bin_path("appfab");
-  return path;
-}
-
 using appfab::testing::TempDir;
 
 std::size_t records(const std::string& session) {

@@ -18,11 +18,6 @@
 namespace appfab::testing {
 namespace {
 
-const std::string& appfab() {
-  static const std::string path = bin_path("appfab");
-  return path;
-}
-
 struct Case {
   std::vector<std::string> args;  // after "appfab"
   int exit_code;

@@ -8,11 +8,6 @@
 namespace appfab::testing {
 namespace {
 
-const std::string& appfab() {
-  static const std::string path = bin_path("appfab");
-  return path;
-}
-
 TEST(Cli, VersionPrintsVersionAndRevision) {
   const auto r = run_command({appfab(), "--version"});
   EXPECT_EQ(r.exit_code, 0) << r.err;
@@ -34,8 +29,8 @@ TEST(Cli, StartsWithoutTheDataFolderAndNamesAMissingDataFile) {
     const auto r = run_command({"/usr/bin/env", env, appfab(), sub, "--help"});
     EXPECT_EQ(r.exit_code, 0) << sub << ": " << r.err;
   }
-  const auto r = run_command({"/usr/bin/env", env, appfab(), "optics", "rho", "--albedo", "0.9",
-                              "--optical-thickness", "inf"});
+  const auto r = run_command(
+      {"/usr/bin/env", env, appfab(), "optics", "rho", "--albedo", "0.9", "--optical-thickness", "inf"});
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find("rho_table_eta1.41.json"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("terminate called"), std::string::npos) << r.err;

@@ -13,10 +13,6 @@ namespace {
 
 using nlohmann::json;
 
-const std::string& appfab() {
-  static const std::string path = bin_path("appfab");
-  return path;
-}
 std::string example() { return std::string(APPFAB_TEST_DATA_DIR) + "/examples/programs/hdr_10bands.json"; }
 
 std::string temp_file(const std::string& name, const std::string& content) {

@@ -21,11 +21,6 @@
 namespace appfab::testing {
 namespace {
 
-const std::string& appfab() {
-  static const std::string path = bin_path("appfab");
-  return path;
-}
-
 struct Truth {
   double albedo, sigma_t_per_mm;
 };

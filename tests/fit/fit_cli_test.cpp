@@ -7,19 +7,15 @@
 
 #include "appfab/io/atomic_file.h"
 #include "run_command.h"
+#include "temp_dir.h"
 
 namespace {
 using appfab::testing::bin_path;
 using appfab::testing::run_command;
 
-std::filesystem::path temp_dir() {
-  auto d = std::filesystem::temp_directory_path() / ("appfab_fit_cli_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(d);
-  return d;
-}
-
 TEST(FitCli, SynthFitRecipePredictAndDilutionChain) {
-  const auto dir = temp_dir();
+  const appfab::testing::TempDir tmp("appfab_fit_cli");
+  const auto& dir = tmp.path;
   const std::string appfab = bin_path("appfab");
   appfab::write_file_atomic((dir / "c.json").string(), R"({"white": 0.002, "yellow": 0.0004})");
   auto r = run_command({appfab, "-q", "bench", "synth", "--concentrations", (dir / "c.json").string(),
@@ -52,7 +48,8 @@ TEST(FitCli, SynthFitRecipePredictAndDilutionChain) {
   EXPECT_EQ(nlohmann::json::parse(appfab::read_file((dir / "r1.json").string()))["prediction"]["rho_weight"]
                 .get<double>(),
             1.0);
-  r = run_command({appfab, "fit", "material", "--measurement", (dir / "m.json").string(), "--rho-weight", "0"});
+  r = run_command(
+      {appfab, "fit", "material", "--measurement", (dir / "m.json").string(), "--rho-weight", "0"});
   EXPECT_EQ(r.exit_code, 2);  // not a positive number: a usage error
   r = run_command({appfab, "recipe", "predict", "--pigments", (dir / "p.json").string(), "--recipe",
                    (dir / "r.json").string(), "--json"});
@@ -73,7 +70,6 @@ TEST(FitCli, SynthFitRecipePredictAndDilutionChain) {
   EXPECT_NE(r.err.find("nope.json"), std::string::npos);
   r = run_command({appfab, "dilution"});
   EXPECT_EQ(r.exit_code, 2);
-  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "run_command.h"
+#include "temp_dir.h"
 
 namespace appfab::testing {
 namespace {
@@ -14,9 +15,8 @@ namespace fs = std::filesystem;
 
 struct LensCli : ::testing::Test {
   std::string appfab = bin_path("appfab");
-  fs::path dir = fs::temp_directory_path() / ("appfab_lens_cli_" + std::to_string(::getpid()));
-  void SetUp() override { fs::create_directories(dir); }
-  void TearDown() override { fs::remove_all(dir); }
+  TempDir tmp{"appfab_lens_cli"};
+  const fs::path& dir = tmp.path;
   nlohmann::json read_json(const fs::path& p) {
     std::ifstream in(p);
     return nlohmann::json::parse(in);

@@ -10,11 +10,6 @@
 namespace appfab::testing {
 namespace {
 
-const std::string& appfab() {
-  static const std::string path = bin_path("appfab");
-  return path;
-}
-
 nlohmann::json run_json(const std::vector<std::string>& args) {
   std::vector<std::string> argv = {appfab(), "-q"};
   argv.insert(argv.end(), args.begin(), args.end());

@@ -26,6 +26,11 @@ std::string bin_path(const std::string& name) {
   return std::string(dir && *dir ? dir : APPFAB_TEST_BIN_DIR) + "/" + name;
 }
 
+const std::string& appfab() {
+  static const std::string path = bin_path("appfab");
+  return path;
+}
+
 CommandResult run_command(const std::vector<std::string>& argv) {
   char out_tmpl[] = "/tmp/appfab_cmd_out_XXXXXX";
   char err_tmpl[] = "/tmp/appfab_cmd_err_XXXXXX";

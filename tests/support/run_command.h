@@ -17,4 +17,7 @@ CommandResult run_command(const std::vector<std::string>& argv);
 // Path of an executable built into the build tree's bin/ ($APPFAB_BIN_DIR overrides it).
 std::string bin_path(const std::string& name);
 
+// Path of the `appfab` command line (bin_path("appfab"), looked up once).
+const std::string& appfab();
+
 }  // namespace appfab::testing

@@ -11,6 +11,7 @@
 #include "appfab/io/atomic_file.h"
 
 #include "error_of.h"
+#include "temp_dir.h"
 
 namespace appfab::calibration {
 namespace {
@@ -101,12 +102,17 @@ TEST(Calibration, RegionMeanRefusesSaturatedPatch) {
   EXPECT_NE(e.find("patch D3: 1 pixel(s) clipped in every exposure"), std::string::npos) << e;
 }
 
+// The calibration of device SIM-0001 from a uniform gray target of reflectance 0.5 in every band.
+Calibration half_gray_calibration(const DeviceGeometry& g) {
+  std::vector<HdrImage> gray(5, reflectance_image(g, 1e5, 1, 0.5));
+  return calibrate_gray_target(gray, g, std::vector<double>(5, 0.5), "SIM-0001");
+}
+
 TEST(Calibration, FileRoundTripsAndRejectsEditsNaNAndOtherDevices) {
   const DeviceGeometry g = camera::default_device_geometry();
-  std::vector<HdrImage> gray(5, reflectance_image(g, 1e5, 1, 0.5));
-  const Calibration cal = calibrate_gray_target(gray, g, std::vector<double>(5, 0.5), "SIM-0001");
-  const auto dir = std::filesystem::temp_directory_path() / ("appfab_cal_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
+  const Calibration cal = half_gray_calibration(g);
+  const appfab::testing::TempDir tmp("appfab_cal");
+  const auto& dir = tmp.path;
   const std::string path = (dir / "cal.json").string();
   write_calibration(path, cal);
   const Calibration back = read_calibration(path);
@@ -131,7 +137,6 @@ TEST(Calibration, FileRoundTripsAndRejectsEditsNaNAndOtherDevices) {
   EXPECT_NE(error_of([&] { read_calibration(path); }).find("field 'id'"), std::string::npos);
   write_file_atomic(path, to_json(cal).dump().substr(0, 100));
   EXPECT_NE(error_of([&] { read_calibration(path); }).find("not valid JSON"), std::string::npos);
-  std::filesystem::remove_all(dir);
 }
 
 TEST(Profile, ScanLineIsMeasuredFromTheFibreCentre) {
@@ -195,10 +200,9 @@ TEST(FitRange, ShrinksToTheStraightPartOfLogRR) {
 // over the text first and the file is refused by name.
 TEST(Calibration, DeeplyNestedProvenanceIsRefusedBeforeHashing) {
   const DeviceGeometry g = camera::default_device_geometry();
-  std::vector<HdrImage> gray(5, reflectance_image(g, 1e5, 1, 0.5));
-  const Calibration cal = calibrate_gray_target(gray, g, std::vector<double>(5, 0.5), "SIM-0001");
-  const auto dir = std::filesystem::temp_directory_path() / ("appfab_cal_deep_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
+  const Calibration cal = half_gray_calibration(g);
+  const appfab::testing::TempDir tmp("appfab_cal_deep");
+  const auto& dir = tmp.path;
   const std::string path = (dir / "cal.json").string();
   auto j = to_json(cal);
   j["provenance"] = "DEEP";
@@ -207,15 +211,13 @@ TEST(Calibration, DeeplyNestedProvenanceIsRefusedBeforeHashing) {
   write_file_atomic(path, text);
   const std::string e = error_of([&] { read_calibration(path); });
   EXPECT_NE(e.find("'" + path + "': JSON nests deeper than the limit of 64"), std::string::npos) << e;
-  std::filesystem::remove_all(dir);
 }
 
 // A calibration whose band 0 sits at 999 nm (id recomputed, so the file is self-consistent) must
 // not be applied to the device's 450 nm band: the centres are compared where the two meet.
 TEST(Calibration, BandCentresMustMatchTheDeviceGeometry) {
   const DeviceGeometry g = camera::default_device_geometry();
-  std::vector<HdrImage> gray(5, reflectance_image(g, 1e5, 1, 0.5));
-  Calibration cal = calibrate_gray_target(gray, g, std::vector<double>(5, 0.5), "SIM-0001");
+  Calibration cal = half_gray_calibration(g);
   ASSERT_DOUBLE_EQ(g.band_centres_nm[0], 450.0);
   cal.bands[0].centre_nm = 450.4;  // within 0.5 nm: rounding in a hand-written file
   cal.id = cal.compute_id();

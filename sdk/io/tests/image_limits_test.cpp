@@ -22,19 +22,9 @@
 namespace appfab {
 namespace {
 
+using testing::code_of;
 using testing::error_of;
-
-ErrorCode code_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.code();
-  }
-  ADD_FAILURE() << "no appfab::Error thrown";
-  return ErrorCode::kInternal;
-}
-
-bool has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+using testing::has;
 
 std::uint32_t crc32(const std::string& bytes) {
   std::uint32_t c = 0xffffffffu;

@@ -21,20 +21,10 @@
 namespace appfab {
 namespace {
 
+using testing::code_of;
 using testing::error_of;
+using testing::has;
 namespace fs = std::filesystem;
-
-ErrorCode code_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.code();
-  }
-  ADD_FAILURE() << "no appfab::Error thrown";
-  return ErrorCode::kInternal;
-}
-
-bool has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
 // --- read_file -------------------------------------------------------------------------------
 

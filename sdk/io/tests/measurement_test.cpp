@@ -11,18 +11,12 @@
 #include "appfab/io/atomic_file.h"
 
 #include "error_of.h"
+#include "temp_dir.h"
 
 namespace appfab {
 namespace {
 
 using nlohmann::json;
-
-std::filesystem::path temp_dir(const std::string& name) {
-  auto dir =
-      std::filesystem::temp_directory_path() / ("appfab_meas_" + name + "_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return dir;
-}
 
 Measurement sample_measurement() {
   Measurement m;
@@ -49,7 +43,8 @@ Measurement sample_measurement() {
 using appfab::testing::error_of;
 
 TEST(Measurement, RoundTripsThroughAFileExactly) {
-  const auto dir = temp_dir("rt");
+  const testing::TempDir tmp("appfab_meas_rt");
+  const auto& dir = tmp.path;
   const std::string path = (dir / "m.json").string();
   const Measurement m = sample_measurement();
   write_measurement(path, m);
@@ -64,7 +59,6 @@ TEST(Measurement, RoundTripsThroughAFileExactly) {
   EXPECT_EQ((*r.bands[1].fit_range_mm)[1], 4.0);
   EXPECT_FALSE(r.bands[0].fit_range_mm.has_value());
   EXPECT_EQ(r.provenance["synthetic"]["seed"], 7);
-  std::filesystem::remove_all(dir);
 }
 
 TEST(Measurement, SemiInfiniteThicknessIsWrittenAsNull) {
@@ -166,7 +160,8 @@ TEST(Measurement, RejectsBadFieldsNamingThem) {
 }
 
 TEST(Measurement, ReaderNamesTheFileAndWriterKeepsTheOldFileOnInvalidInput) {
-  const auto dir = temp_dir("bad");
+  const testing::TempDir tmp("appfab_meas_bad");
+  const auto& dir = tmp.path;
   const std::string path = (dir / "m.json").string();
   write_file_atomic(path, "{\"format\": \"appfab.measurement\", \"version\": 1, \"thickness_mm\": NaN}");
   const std::string msg = error_of([&] { read_measurement(path); });
@@ -176,7 +171,6 @@ TEST(Measurement, ReaderNamesTheFileAndWriterKeepsTheOldFileOnInvalidInput) {
   bad.bands[0].rho = std::nan("");
   EXPECT_THROW(write_measurement(path, bad), Error);
   EXPECT_EQ(read_measurement(path).bands[0].rho, sample_measurement().bands[0].rho);
-  std::filesystem::remove_all(dir);
 }
 
 Database sample_database() {
@@ -205,7 +199,8 @@ TEST(Database, ConcentrationMatrixFillsTheBase) {
 }
 
 TEST(Database, RoundTripsAndResolvesMeasurementFiles) {
-  const auto dir = temp_dir("db");
+  const testing::TempDir tmp("appfab_meas_db");
+  const auto& dir = tmp.path;
   const Database db = sample_database();
   write_database((dir / "db.json").string(), db);
   const Database r = read_database((dir / "db.json").string());
@@ -223,7 +218,6 @@ TEST(Database, RoundTripsAndResolvesMeasurementFiles) {
   const Database s = read_database((dir / "ref.json").string());
   EXPECT_EQ(s.samples[0].name, "white-0.05");
   EXPECT_EQ(s.samples[0].measurement.bands.size(), 3u);
-  std::filesystem::remove_all(dir);
 }
 
 TEST(Database, RejectsUnknownComponentsAndBadConcentrations) {

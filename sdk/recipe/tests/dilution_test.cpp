@@ -5,16 +5,12 @@
 #include <cmath>
 
 #include "appfab/core/error.h"
+#include "make_recipe.h"
 
 namespace appfab::recipe {
 namespace {
 
-Recipe make(const std::string& name, std::map<std::string, double> c) {
-  Recipe r;
-  r.name = name;
-  r.concentrations = std::move(c);
-  return r;
-}
+using testing::make;
 
 // Every step's inputs come from steps before it (or master/base/catalyst), in sufficient quantity.
 void check_mass_balance(const DilutionPlan& plan) {

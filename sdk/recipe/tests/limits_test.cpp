@@ -5,16 +5,12 @@
 
 #include "appfab/core/error.h"
 #include "appfab/recipe/dilution.h"
+#include "make_recipe.h"
 
 namespace appfab::recipe {
 namespace {
 
-Recipe make(const std::string& name, std::map<std::string, double> c) {
-  Recipe r;
-  r.name = name;
-  r.concentrations = std::move(c);
-  return r;
-}
+using testing::make;
 
 std::string error_of_plan(const DilutionOptions& o) {
   try {
