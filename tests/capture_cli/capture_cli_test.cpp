@@ -1,5 +1,5 @@
 // `appfab capture | calibrate | measure` end to end: kill -9 in the middle of a capture, detection,
-// --resume, and the errors a user sees (issue 5).
+// --resume, and the errors a user sees (docs/capture_validation.md §6).
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
