@@ -10,38 +10,18 @@
 #include "appfab/core/paths.h"
 #include "appfab/io/atomic_file.h"
 #include "appfab/io/input_limits.h"
+#include "appfab/io/json_fields.h"
 #include "appfab/io/json_file.h"
 
 namespace appfab::camera {
 namespace {
 
 [[noreturn]] void bad(const std::string& where, const std::string& field, const std::string& why) {
-  format_error(where, field, why);
+  json_field_error(where, field, why);
 }
 
-const nlohmann::json& field(const nlohmann::json& j, const char* name, const std::string& where,
-                            const std::string& prefix) {
-  if (!j.is_object() || !j.contains(name)) bad(where, prefix + name, "missing");
-  return j.at(name);
-}
-
-double number(const nlohmann::json& j, const char* name, const std::string& where,
-              const std::string& prefix) {
-  return json_number(j, name, where, prefix);
-}
-
-int integer(const nlohmann::json& j, const char* name, const std::string& where, const std::string& prefix) {
-  const auto& v = field(j, name, where, prefix);
-  if (!v.is_number_integer()) bad(where, prefix + name, "not an integer");
-  const auto i = v.get<std::int64_t>();
-  if (i < std::numeric_limits<int>::min() || i > std::numeric_limits<int>::max())
-    bad(where, prefix + name, v.dump() + " is out of range");
-  return static_cast<int>(i);
-}
-
-Roi roi_from(const nlohmann::json& j, const std::string& where, const std::string& prefix) {
-  return Roi{integer(j, "x", where, prefix), integer(j, "y", where, prefix),
-             integer(j, "width", where, prefix), integer(j, "height", where, prefix)};
+Roi roi_from(const JsonField& j) {
+  return Roi{j["x"].int32(), j["y"].int32(), j["width"].int32(), j["height"].int32()};
 }
 
 nlohmann::json roi_json(const Roi& r) {
@@ -118,14 +98,15 @@ void DeviceGeometry::validate(const std::string& where) const {
   for (double p : power_ratio_mm2) {
     if (!(p > 0 && std::isfinite(p))) bad(where, "profile.power_ratio_mm2", "values must be finite and > 0");
   }
+  for (std::size_t i = 0; i < fibres.size(); ++i) {
+    if (fibres[i].row_px < 0 || fibres[i].row_px >= height_px)
+      bad(where, "profile.fibres[" + std::to_string(i) + "].row_px",
+          std::to_string(fibres[i].row_px) + ": outside the sensor (rows 0.." +
+              std::to_string(height_px - 1) + ")");
+  }
   for (int b = 0; b < band_count(); ++b) {
     int n = 0;
-    for (const auto& f : fibres) {
-      if (f.band == b) {
-        ++n;
-        if (f.row_px < 0 || f.row_px >= height_px) bad(where, "profile.fibres.row_px", "outside the sensor");
-      }
-    }
+    for (const auto& f : fibres) n += f.band == b;
     if (n != 1) bad(where, "profile.fibres", "band " + std::to_string(b) + " needs exactly one fibre");
   }
 }
@@ -160,62 +141,38 @@ nlohmann::json to_json(const DeviceGeometry& g) {
 }
 
 DeviceGeometry device_geometry_from_json(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_object()) bad(where, "(root)", "not a JSON object");
-  const auto& fmt = field(j, "format", where, "");
-  if (!fmt.is_string() || fmt.get<std::string>() != "appfab.device_geometry") {
-    bad(where, "format", "expected \"appfab.device_geometry\", got " + fmt.dump());
-  }
-  const int version = integer(j, "version", where, "");
-  if (version < 1 || version > 1)
-    bad(where, "version", std::to_string(version) + " is not supported (newest: 1)");
+  check_header(j, where, "appfab.device_geometry", 1);
+  const JsonField doc(j, where);
   DeviceGeometry g;
-  const auto& name = field(j, "name", where, "");
-  if (!name.is_string()) bad(where, "name", "not a string");
-  g.name = name.get<std::string>();
-  const auto& s = field(j, "sensor", where, "");
-  g.width_px = integer(s, "width_px", where, "sensor.");
-  g.height_px = integer(s, "height_px", where, "sensor.");
-  g.bit_depth = integer(s, "bit_depth", where, "sensor.");
-  g.pixel_pitch_mm = number(s, "pixel_pitch_mm", where, "sensor.");
-  g.electrons_per_dn = number(s, "electrons_per_dn", where, "sensor.");
-  g.read_noise_dn = number(s, "read_noise_dn", where, "sensor.");
-  if (s.contains("black_level_dn")) g.black_level_dn = number(s, "black_level_dn", where, "sensor.");
-  const auto& bands = field(j, "bands_nm", where, "");
-  if (!bands.is_array()) bad(where, "bands_nm", "not an array");
-  for (const auto& b : bands) {
-    if (!b.is_number()) bad(where, "bands_nm", "not a number");
-    g.band_centres_nm.push_back(b.get<double>());
-  }
-  const auto& r = field(j, "reflectance", where, "");
-  g.illumination_deg = number(r, "illumination_deg", where, "reflectance.");
-  g.reflectance_roi = roi_from(field(r, "roi", where, "reflectance."), where, "reflectance.roi.");
-  const auto& p = field(j, "patches", where, "");
-  if (!p.is_array() || p.size() != 4) bad(where, "patches", "needs exactly 4 reflectance-standard patches");
+  g.name = doc["name"].text();
+  const JsonField s = doc["sensor"];
+  g.width_px = s["width_px"].int32();
+  g.height_px = s["height_px"].int32();
+  g.bit_depth = s["bit_depth"].int32();
+  g.pixel_pitch_mm = s["pixel_pitch_mm"].number();
+  g.electrons_per_dn = s["electrons_per_dn"].number();
+  g.read_noise_dn = s["read_noise_dn"].number();
+  g.black_level_dn = s.number_or("black_level_dn", g.black_level_dn);
+  g.band_centres_nm = doc["bands_nm"].numbers();
+  const JsonField r = doc["reflectance"];
+  g.illumination_deg = r["illumination_deg"].number();
+  g.reflectance_roi = roi_from(r["roi"]);
+  const JsonField p = doc["patches"];
+  if (p.size() != 4) p.fail("needs exactly 4 reflectance-standard patches");
   for (std::size_t i = 0; i < 4; ++i) {
-    const std::string pre = "patches[" + std::to_string(i) + "].";
-    const auto& pn = field(p[i], "name", where, pre);
-    if (!pn.is_string()) bad(where, pre + "name", "not a string");
-    g.patches[i].name = pn.get<std::string>();
-    g.patches[i].roi = roi_from(field(p[i], "roi", where, pre), where, pre + "roi.");
-    g.patches[i].reflectance = number(p[i], "reflectance", where, pre);
+    g.patches[i].name = p[i]["name"].text();
+    g.patches[i].roi = roi_from(p[i]["roi"]);
+    g.patches[i].reflectance = p[i]["reflectance"].number();
   }
-  const auto& pr = field(j, "profile", where, "");
-  g.first_visible_offset_mm = number(pr, "first_visible_offset_mm", where, "profile.");
-  g.fibre_diameter_mm = number(pr, "fibre_diameter_mm", where, "profile.");
-  g.profile_x_start_px = integer(pr, "x_start_px", where, "profile.");
-  g.profile_x_end_px = integer(pr, "x_end_px", where, "profile.");
-  const auto& fibres = field(pr, "fibres", where, "profile.");
-  if (!fibres.is_array()) bad(where, "profile.fibres", "not an array");
-  for (const auto& f : fibres) {
-    g.fibres.push_back(Fibre{integer(f, "band", where, "profile.fibres[]."),
-                             integer(f, "row_px", where, "profile.fibres[].")});
-  }
-  const auto& ratios = field(pr, "power_ratio_mm2", where, "profile.");
-  if (!ratios.is_array()) bad(where, "profile.power_ratio_mm2", "not an array");
-  for (const auto& v : ratios) {
-    if (!v.is_number()) bad(where, "profile.power_ratio_mm2", "not a number");
-    g.power_ratio_mm2.push_back(v.get<double>());
-  }
+  const JsonField pr = doc["profile"];
+  g.first_visible_offset_mm = pr["first_visible_offset_mm"].number();
+  g.fibre_diameter_mm = pr["fibre_diameter_mm"].number();
+  g.profile_x_start_px = pr["x_start_px"].int32();
+  g.profile_x_end_px = pr["x_end_px"].int32();
+  const JsonField fibres = pr["fibres"];
+  for (std::size_t i = 0; i < fibres.size(); ++i)
+    g.fibres.push_back(Fibre{fibres[i]["band"].int32(), fibres[i]["row_px"].int32()});
+  g.power_ratio_mm2 = pr["power_ratio_mm2"].numbers();
   g.validate(where);
   return g;
 }

@@ -1,5 +1,5 @@
 appfab_add_library(io
-  SOURCES atomic_file.cpp input_limits.cpp json_file.cpp png.cpp plot.cpp exr.cpp heightmap.cpp measurement.cpp
+  SOURCES atomic_file.cpp input_limits.cpp json_file.cpp json_fields.cpp png.cpp plot.cpp exr.cpp heightmap.cpp measurement.cpp
   PUBLIC_LIBS appfab::core nlohmann_json::nlohmann_json
   PRIVATE_LIBS PNG::PNG OpenEXR::OpenEXR)
 

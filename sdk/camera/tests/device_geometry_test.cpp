@@ -10,6 +10,8 @@
 #include "appfab/core/error.h"
 
 #include "error_of.h"
+#include "json_reader_cases.h"
+#include "temp_dir.h"
 
 namespace appfab::camera {
 namespace {
@@ -61,6 +63,20 @@ TEST(DeviceGeometry, BadFilesAreNamedWithTheirField) {
       std::string::npos);
 }
 
+// The reader's messages name the file and the field (appfab/io/json_fields.h).
+TEST(DeviceGeometry, ReaderNamesFileAndFieldOfAWrongFormatNewerVersionMissingFieldAndNaN) {
+  const appfab::testing::TempDir dir("device_geometry_reader");
+  appfab::testing::expect_reader_errors(
+      {dir / "geometry.json", to_json(default_device_geometry()), "appfab.device_geometry", 1,
+       "/sensor/pixel_pitch_mm", "/patches/2/reflectance"},
+      [](const std::string& p) { load_device_geometry(p); });
+  // And a number out of its range: the fibre row must lie on the sensor.
+  auto j = to_json(default_device_geometry());
+  j["profile"]["fibres"][1]["row_px"] = 601;
+  EXPECT_EQ(error_of([&] { device_geometry_from_json(j, "g.json"); }),
+            "'g.json': profile.fibres[1].row_px: 601: outside the sensor (rows 0..599)");
+}
+
 // Every frame of a run is sensor-sized: a 40000 x 40000 sensor (6.4 GB per 32-bit frame) is refused
 // when the geometry is read, by the image limits of io/input_limits.h; so is a width past int.
 TEST(DeviceGeometry, SensorSizeIsBoundedByTheImageLimits) {
@@ -71,7 +87,7 @@ TEST(DeviceGeometry, SensorSizeIsBoundedByTheImageLimits) {
     big["sensor"]["width_px"] = w;
     big["sensor"]["height_px"] = h;
     const std::string e = error_of([&] { device_geometry_from_json(big, "g.json"); });
-    EXPECT_NE(e.find("'g.json': field 'sensor.width_px/height_px': sensor: " + std::to_string(w) + " x " +
+    EXPECT_NE(e.find("'g.json': sensor.width_px/height_px: sensor: " + std::to_string(w) + " x " +
                      std::to_string(h) + " pixels"),
               std::string::npos)
         << e;
@@ -80,7 +96,7 @@ TEST(DeviceGeometry, SensorSizeIsBoundedByTheImageLimits) {
   auto wrapped = j;
   wrapped["sensor"]["width_px"] = 4294968096LL;  // 2^32 + 800: wraps to 800 in an int
   const std::string e = error_of([&] { device_geometry_from_json(wrapped, "g.json"); });
-  EXPECT_NE(e.find("sensor.width_px': 4294968096 is out of range"), std::string::npos) << e;
+  EXPECT_EQ(e, "'g.json': sensor.width_px: 4294968096: must be in [-2147483648, 2147483647]");
 }
 
 TEST(Frame, ValidationNamesMisSizedAndOutOfRangeFrames) {
