@@ -14,6 +14,7 @@
 
 #include "appfab/core/error.h"
 #include "appfab/io/atomic_file.h"
+#include "appfab/io/json_fields.h"
 #include "appfab/io/json_file.h"
 
 namespace appfab::cam {
@@ -266,8 +267,8 @@ Surface load_surface(const std::string& path, double stl_pixel_mm, double lens_p
     s.map = read_heightmap(path);
   } else if (ext == ".json") {
     const nlohmann::json j = read_json_file(path);
-    check_json_format(j, path, "appfab.lens", kLensFormatVersion);  // as the lens reader checks it
-    const auto hm = std::filesystem::path(path).parent_path() / json_string(j, "heightmap", path);
+    check_header(j, path, "appfab.lens", kLensFormatVersion);  // as the lens reader checks it
+    const auto hm = std::filesystem::path(path).parent_path() / JsonField(j, path)["heightmap"].text();
     s.map = read_heightmap(hm.string());
     s.source = hm.string();
     require(lens_pixel_mm > 0, "lens_pixel_mm", lens_pixel_mm, "must be > 0");

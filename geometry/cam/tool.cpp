@@ -9,6 +9,7 @@
 
 #include "appfab/core/error.h"
 #include "appfab/core/paths.h"
+#include "appfab/io/json_fields.h"
 #include "appfab/io/json_file.h"
 
 namespace appfab::cam {
@@ -45,11 +46,23 @@ std::string mm(double v) {
   return o.str();
 }
 
-nlohmann::json tool_defaults(const std::string& kind) {
+// The cutting data of a tool kind in <data>/cam/tools.json ("appfab.cam_tools").
+struct ToolDefaults {
+  double cutting_diameter_mm = 0;  // V-bits only
+  double feed_mm_per_s = 0, plunge_mm_per_s = 0, spindle_rpm = 0;
+};
+
+ToolDefaults tool_defaults(const std::string& kind) {
   const std::string path = data_path("cam/tools.json");
   const nlohmann::json j = read_json_file(path);
-  check_json_format(j, path, "appfab.cam_tools", 1);
-  return json_member(json_member(j, "defaults", path), kind, path, "defaults");
+  check_header(j, path, "appfab.cam_tools", 1);
+  const JsonField d = JsonField(j, path)["defaults"][kind];
+  ToolDefaults t;
+  if (kind == "vbit") t.cutting_diameter_mm = d["cutting_diameter_mm"].number();
+  t.feed_mm_per_s = d["feed_mm_per_s"].number();
+  t.plunge_mm_per_s = d["plunge_mm_per_s"].number();
+  t.spindle_rpm = d["spindle_rpm"].number();
+  return t;
 }
 
 }  // namespace
@@ -153,17 +166,12 @@ Tool parse_tool(const std::string& spec) {
     throw Error(ErrorCode::kInvalidArgument,
                 "tool '" + spec + "': unknown kind '" + kind + "' (expected vbit, ball or flat)");
   }
-  const nlohmann::json d = tool_defaults(kind);
-  try {
-    if (t.kind == ToolKind::kVBit)
-      t.diameter_mm = parts.size() == 4 ? number(spec, "cutting diameter", parts[3])
-                                        : d.at("cutting_diameter_mm").get<double>();
-    t.feed_mm_per_s = d.at("feed_mm_per_s").get<double>();
-    t.plunge_mm_per_s = d.at("plunge_mm_per_s").get<double>();
-    t.spindle_rpm = d.at("spindle_rpm").get<double>();
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(ErrorCode::kFormat, "data/cam/tools.json, defaults." + kind + ": " + e.what());
-  }
+  const ToolDefaults d = tool_defaults(kind);
+  if (t.kind == ToolKind::kVBit)
+    t.diameter_mm = parts.size() == 4 ? number(spec, "cutting diameter", parts[3]) : d.cutting_diameter_mm;
+  t.feed_mm_per_s = d.feed_mm_per_s;
+  t.plunge_mm_per_s = d.plunge_mm_per_s;
+  t.spindle_rpm = d.spindle_rpm;
   try {
     t.validate();
   } catch (const Error& e) {

@@ -8,6 +8,7 @@
 
 #include "appfab/core/error.h"
 #include "appfab/io/atomic_file.h"
+#include "appfab/io/json_fields.h"
 #include "appfab/io/json_file.h"
 
 namespace appfab::lens {
@@ -119,15 +120,6 @@ nlohmann::json setup_json(const LensSetup& s) {
           {"search_fraction", s.search_fraction}};
 }
 
-template <typename T>
-T field(const nlohmann::json& j, const char* name, const std::string& path) {
-  if (!j.contains(name)) throw Error(ErrorCode::kFormat, "'" + path + "': missing field '" + name + "'");
-  try {
-    return j.at(name).get<T>();
-  } catch (const nlohmann::json::exception&) {
-    throw Error(ErrorCode::kFormat, "'" + path + "': field '" + name + "' has the wrong type");
-  }
-}
 }  // namespace
 
 void write_lens_files(const std::string& dir, const LensSetup& setup, const std::vector<Fpt>& chosen,
@@ -163,42 +155,39 @@ void write_lens_files(const std::string& dir, const LensSetup& setup, const std:
 }
 
 LensFile read_lens_json(const std::string& json_path) {
-  const nlohmann::json doc = read_json_file(json_path);
-  check_json_format(doc, json_path, "appfab.lens", kLensVersion);
+  const nlohmann::json j = read_json_file(json_path);
+  check_header(j, json_path, "appfab.lens", kLensVersion);
+  const JsonField doc(j, json_path);
   LensFile lf;
-  const auto& s = json_member(doc, "setup", json_path);
-  if (!s.is_object())
-    throw Error(ErrorCode::kFormat,
-                "'" + json_path + "': field 'setup' must be an object, got " + s.type_name());
-  lf.setup.lens_mm = field<double>(s, "lens_mm", json_path);
-  lf.setup.facets = field<int>(s, "facets", json_path);
-  lf.setup.microfacets = field<int>(s, "microfacets", json_path);
-  lf.setup.ior = field<double>(s, "ior", json_path);
-  lf.setup.source_gap_mm = field<double>(s, "source_gap_mm", json_path);
-  lf.setup.eye_mm = field<double>(s, "eye_mm", json_path);
-  lf.setup.base_thickness_mm = field<double>(s, "base_thickness_mm", json_path);
-  lf.setup.max_thickness_mm = field<double>(s, "max_thickness_mm", json_path);
-  lf.setup.source_width_mm = field<double>(s, "source_width_mm", json_path);
-  lf.setup.source_dpi = field<double>(s, "source_dpi", json_path);
-  lf.setup.search_fraction = field<double>(s, "search_fraction", json_path);
+  const JsonField s = doc["setup"].object();
+  lf.setup.lens_mm = s["lens_mm"].number();
+  lf.setup.facets = s["facets"].int32();
+  lf.setup.microfacets = s["microfacets"].int32();
+  lf.setup.ior = s["ior"].number();
+  lf.setup.source_gap_mm = s["source_gap_mm"].number();
+  lf.setup.eye_mm = s["eye_mm"].number();
+  lf.setup.base_thickness_mm = s["base_thickness_mm"].number();
+  lf.setup.max_thickness_mm = s["max_thickness_mm"].number();
+  lf.setup.source_width_mm = s["source_width_mm"].number();
+  lf.setup.source_dpi = s["source_dpi"].number();
+  lf.setup.search_fraction = s["search_fraction"].number();
   try {
     lf.setup.validate();
   } catch (const Error& e) {
-    throw Error(ErrorCode::kFormat, "'" + json_path + "': setup: " + e.what());
+    s.fail(e.what());
   }
-  const auto rows =
-      field<std::vector<std::vector<float>>>(json_member(doc, "fpts", json_path), "rows", json_path);
+  const JsonField rows = doc["fpts"]["rows"];
   if (rows.size() != static_cast<std::size_t>(lf.setup.facets) * lf.setup.facets)
-    throw Error(ErrorCode::kFormat,
-                "'" + json_path + "': fpts.rows has " + std::to_string(rows.size()) +
-                    " rows, facets² = " + std::to_string(lf.setup.facets * lf.setup.facets));
-  for (const auto& row : rows) {
-    if (row.size() != 4) throw Error(ErrorCode::kFormat, "'" + json_path + "': an fpts row is not 4 numbers");
-    lf.chosen.push_back({row[0], row[1], row[2], row[3]});
+    rows.fail("has " + std::to_string(rows.size()) +
+              " rows, facets² = " + std::to_string(lf.setup.facets * lf.setup.facets));
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const auto row = rows[k].numbers(4);
+    lf.chosen.push_back({static_cast<float>(row[0]), static_cast<float>(row[1]), static_cast<float>(row[2]),
+                         static_cast<float>(row[3])});
   }
   const auto base = std::filesystem::path(json_path).parent_path();
-  lf.surface_path = (base / field<std::string>(doc, "surface", json_path)).string();
-  lf.heightmap_path = (base / field<std::string>(doc, "heightmap", json_path)).string();
+  lf.surface_path = (base / doc["surface"].text()).string();
+  lf.heightmap_path = (base / doc["heightmap"].text()).string();
   lf.surface = LensSurface::read_exr(lf.setup, lf.surface_path);
   return lf;
 }

@@ -5,6 +5,7 @@
 
 #include "appfab/fit/validation.h"
 #include "appfab/io/atomic_file.h"
+#include "appfab/io/json_fields.h"
 #include "appfab/io/json_file.h"
 #include "appfab/io/measurement.h"
 #include "appfab/recipe/recipe.h"
@@ -21,12 +22,9 @@ std::map<std::string, double> read_concentrations(const std::string& path) {
   if (doc.is_object() && doc.contains("format")) return recipe::read_recipe(path).concentrations;
   if (!doc.is_object())
     throw Error(ErrorCode::kFormat, "'" + path + "': expected {pigment: fraction} or a recipe");
+  const JsonField fractions(doc, path);
   std::map<std::string, double> c;
-  for (auto it = doc.begin(); it != doc.end(); ++it) {
-    if (!it.value().is_number())
-      throw Error(ErrorCode::kFormat, "'" + path + "': " + it.key() + " must be a number");
-    c[it.key()] = it.value().get<double>();
-  }
+  for (auto it = doc.begin(); it != doc.end(); ++it) c[it.key()] = fractions[it.key()].number();
   return c;
 }
 

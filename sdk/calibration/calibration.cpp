@@ -11,6 +11,7 @@
 #include "appfab/core/error.h"
 #include "appfab/core/version.h"
 #include "appfab/io/atomic_file.h"
+#include "appfab/io/json_fields.h"
 #include "appfab/io/json_file.h"
 #include "appfab/optics/fresnel.h"
 
@@ -18,17 +19,7 @@ namespace appfab::calibration {
 namespace {
 
 [[noreturn]] void bad(const std::string& where, const std::string& field, const std::string& why) {
-  camera::format_error(where, field, why);
-}
-
-double num(const nlohmann::json& j, const char* key, const std::string& where, const std::string& prefix) {
-  return camera::json_number(j, key, where, prefix);
-}
-
-std::string str(const nlohmann::json& j, const char* key, const std::string& where) {
-  if (!j.is_object() || !j.contains(key) || !j.at(key).is_string())
-    bad(where, key, "missing or not a string");
-  return j.at(key).get<std::string>();
+  json_field_error(where, field, why);
 }
 
 std::string now_utc() { return camera::utc_now_iso8601(); }
@@ -118,37 +109,26 @@ std::string Calibration::compute_id() const {
 }
 
 Calibration calibration_from_json(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_object()) bad(where, "(root)", "not a JSON object");
-  if (str(j, "format", where) != "appfab.calibration")
-    bad(where, "format", "expected \"appfab.calibration\"");
-  const int version = static_cast<int>(num(j, "version", where, ""));
-  if (version != 1) bad(where, "version", std::to_string(version) + " is not supported (newest: 1)");
+  check_header(j, where, "appfab.calibration", 1);
+  const JsonField doc(j, where);
   Calibration c;
-  c.id = str(j, "id", where);
-  c.created_utc = str(j, "created_utc", where);
-  if (!j.contains("device") || !j["device"].is_object()) bad(where, "device", "missing");
-  c.device_serial = str(j["device"], "serial", where);
-  c.geometry_hash = str(j["device"], "geometry_hash", where);
-  c.target_name = str(j, "target", where);
-  c.session = str(j, "session", where);
-  if (!j.contains("bands") || !j["bands"].is_array()) bad(where, "bands", "missing or not an array");
-  for (std::size_t b = 0; b < j["bands"].size(); ++b) {
-    const auto& jb = j["bands"][b];
-    const std::string pre = "bands[" + std::to_string(b) + "].";
+  c.id = doc["id"].text();
+  c.created_utc = doc["created_utc"].text();
+  const JsonField device = doc["device"];
+  c.device_serial = device["serial"].text();
+  c.geometry_hash = device["geometry_hash"].text();
+  c.target_name = doc["target"].text();
+  c.session = doc["session"].text();
+  const JsonField bands = doc["bands"];
+  for (std::size_t b = 0; b < bands.size(); ++b) {
+    const JsonField jb = bands[b];
     CalibrationBand cb;
-    cb.centre_nm = num(jb, "centre_nm", where, pre);
-    cb.target_reflectance = num(jb, "target_reflectance", where, pre);
-    cb.gray_rate_dn_per_s = num(jb, "gray_rate_dn_per_s", where, pre);
-    cb.gray_rate_sigma = num(jb, "gray_rate_sigma", where, pre);
-    if (!jb.contains("patch_rate_dn_per_s") || !jb["patch_rate_dn_per_s"].is_array() ||
-        jb["patch_rate_dn_per_s"].size() != 4) {
-      bad(where, pre + "patch_rate_dn_per_s", "needs 4 numbers");
-    }
-    for (int i = 0; i < 4; ++i) {
-      const auto& v = jb["patch_rate_dn_per_s"][i];
-      if (!v.is_number()) bad(where, pre + "patch_rate_dn_per_s[" + std::to_string(i) + "]", "not a number");
-      cb.patch_rate_dn_per_s[i] = v.get<double>();
-    }
+    cb.centre_nm = jb["centre_nm"].number();
+    cb.target_reflectance = jb["target_reflectance"].number();
+    cb.gray_rate_dn_per_s = jb["gray_rate_dn_per_s"].number();
+    cb.gray_rate_sigma = jb["gray_rate_sigma"].number();
+    const auto rates = jb["patch_rate_dn_per_s"].numbers(4);
+    for (int i = 0; i < 4; ++i) cb.patch_rate_dn_per_s[i] = rates[i];
     c.bands.push_back(cb);
   }
   if (j.contains("provenance")) c.provenance = j["provenance"];

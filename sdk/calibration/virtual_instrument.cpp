@@ -10,6 +10,7 @@
 #include "appfab/capture/runner.h"
 #include "appfab/core/error.h"
 #include "appfab/io/atomic_file.h"
+#include "appfab/io/json_fields.h"
 #include "appfab/io/json_file.h"
 #include "appfab/optics/mc.h"
 #include "appfab/optics/qd.h"
@@ -20,19 +21,14 @@ namespace fs = std::filesystem;
 namespace {
 
 [[noreturn]] void bad(const std::string& where, const std::string& field, const std::string& why) {
-  camera::format_error(where, field, why);
-}
-
-double num(const nlohmann::json& j, const char* key, const std::string& where, const std::string& prefix) {
-  return camera::json_number(j, key, where, prefix);
+  json_field_error(where, field, why);
 }
 
 // A whole number in [lo, hi], checked before the cast (a cast of -5 or 1e30 to uint64 is undefined).
-std::uint64_t count(const nlohmann::json& j, const char* key, const std::string& where, double lo, double hi,
-                    const std::string& range) {
-  const double v = num(j, key, where, "");
+std::uint64_t count(const JsonField& f, double lo, double hi, const std::string& range) {
+  const double v = f.number();
   if (!(v >= lo && v <= hi && v == std::floor(v)))
-    bad(where, key, nlohmann::json(v).dump() + ": must be a whole number in " + range);
+    f.fail(nlohmann::json(v).dump() + ": must be a whole number in " + range);
   return static_cast<std::uint64_t>(v);
 }
 
@@ -94,34 +90,23 @@ void VirtualSample::validate(const std::string& where) const {
 }
 
 VirtualSample virtual_sample_from_json(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_object() || !j.contains("format") || j["format"] != "appfab.virtual_sample")
-    bad(where, "format", "expected \"appfab.virtual_sample\"");
-  if (!j.contains("version") || !j["version"].is_number_integer() || j["version"].get<int>() != 1) {
-    bad(where, "version", "must be 1 (the newest this build reads)");
-  }
+  check_header(j, where, "appfab.virtual_sample", 1);
+  const JsonField doc(j, where);
   VirtualSample s;
-  if (j.contains("name")) {
-    if (!j["name"].is_string()) bad(where, "name", "not a string");
-    s.name = j["name"].get<std::string>();
-  }
-  if (j.contains("eta")) s.eta = num(j, "eta", where, "");
-  if (j.contains("model")) {
-    if (!j["model"].is_string()) bad(where, "model", "not a string");
-    s.model = j["model"].get<std::string>();
-  }
-  if (j.contains("mc_photons"))
-    s.mc_photons =
-        count(j, "mc_photons", where, 1000, static_cast<double>(optics::kMaxMcPhotons), "[1000, 1e10]");
-  if (j.contains("mc_seed")) s.mc_seed = count(j, "mc_seed", where, 0, 0x1p53, "[0, 2^53]");
-  if (!j.contains("bands") || !j["bands"].is_array()) bad(where, "bands", "missing or not an array");
-  for (std::size_t b = 0; b < j["bands"].size(); ++b) {
-    const auto& jb = j["bands"][b];
-    const std::string pre = "bands[" + std::to_string(b) + "].";
+  s.name = doc.text_or("name", s.name);
+  s.eta = doc.number_or("eta", s.eta);
+  s.model = doc.text_or("model", s.model);
+  if (const auto n = doc.find("mc_photons"))
+    s.mc_photons = count(*n, 1000, static_cast<double>(optics::kMaxMcPhotons), "[1000, 1e10]");
+  if (const auto n = doc.find("mc_seed")) s.mc_seed = count(*n, 0, 0x1p53, "[0, 2^53]");
+  const JsonField bands = doc["bands"];
+  for (std::size_t b = 0; b < bands.size(); ++b) {
+    const JsonField jb = bands[b];
     VirtualSampleBand vb;
-    vb.centre_nm = num(jb, "centre_nm", where, pre);
-    vb.albedo = num(jb, "albedo", where, pre);
-    vb.sigma_t_per_mm = num(jb, "sigma_t_per_mm", where, pre);
-    if (jb.contains("rho")) vb.rho = num(jb, "rho", where, pre);
+    vb.centre_nm = jb["centre_nm"].number();
+    vb.albedo = jb["albedo"].number();
+    vb.sigma_t_per_mm = jb["sigma_t_per_mm"].number();
+    vb.rho = jb.number_or("rho", vb.rho);
     s.bands.push_back(vb);
   }
   s.validate(where);

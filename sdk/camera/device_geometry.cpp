@@ -56,58 +56,63 @@ double DeviceGeometry::fibre_centre_x_mm() const {
   return profile_x_start_px * pixel_pitch_mm - first_visible_offset_mm;
 }
 
-void DeviceGeometry::validate(const std::string& where) const {
-  if (width_px <= 0 || height_px <= 0) bad(where, "sensor.width_px/height_px", "must be > 0");
+void DeviceGeometry::validate(const std::string& where) const { validate(where, ""); }
+
+void DeviceGeometry::validate(const std::string& where, const std::string& prefix) const {
+  if (width_px <= 0 || height_px <= 0) bad(where, prefix + "sensor.width_px/height_px", "must be > 0");
   // Every frame of the run is a sensor-sized image: the image limits of io/input_limits.h hold.
   try {
     check_image_size("sensor", width_px, height_px);
   } catch (const Error& e) {
-    bad(where, "sensor.width_px/height_px", e.what());
+    bad(where, prefix + "sensor.width_px/height_px", e.what());
   }
   if (bit_depth < 8 || bit_depth > 16)
-    bad(where, "sensor.bit_depth", std::to_string(bit_depth) + ": must be 8..16");
-  if (!(pixel_pitch_mm > 0)) bad(where, "sensor.pixel_pitch_mm", "must be > 0");
-  if (!(electrons_per_dn > 0)) bad(where, "sensor.electrons_per_dn", "must be > 0");
-  if (!(read_noise_dn >= 0)) bad(where, "sensor.read_noise_dn", "must be >= 0");
-  if (!(black_level_dn >= 0)) bad(where, "sensor.black_level_dn", "must be >= 0");
-  if (band_centres_nm.empty()) bad(where, "bands_nm", "no bands");
+    bad(where, prefix + "sensor.bit_depth", std::to_string(bit_depth) + ": must be 8..16");
+  if (!(pixel_pitch_mm > 0)) bad(where, prefix + "sensor.pixel_pitch_mm", "must be > 0");
+  if (!(electrons_per_dn > 0)) bad(where, prefix + "sensor.electrons_per_dn", "must be > 0");
+  if (!(read_noise_dn >= 0)) bad(where, prefix + "sensor.read_noise_dn", "must be >= 0");
+  if (!(black_level_dn >= 0)) bad(where, prefix + "sensor.black_level_dn", "must be >= 0");
+  if (band_centres_nm.empty()) bad(where, prefix + "bands_nm", "no bands");
   for (double b : band_centres_nm) {
-    if (!(b > 0)) bad(where, "bands_nm", "wavelengths must be > 0");
+    if (!(b > 0)) bad(where, prefix + "bands_nm", "wavelengths must be > 0");
   }
   if (!(illumination_deg > 0 && illumination_deg < 90))
-    bad(where, "reflectance.illumination_deg", "must be in (0, 90)");
-  check_roi(*this, reflectance_roi, where, "reflectance.roi");
+    bad(where, prefix + "reflectance.illumination_deg", "must be in (0, 90)");
+  check_roi(*this, reflectance_roi, where, prefix + "reflectance.roi");
   for (std::size_t i = 0; i < patches.size(); ++i) {
-    check_roi(*this, patches[i].roi, where, "patches[" + std::to_string(i) + "].roi");
+    check_roi(*this, patches[i].roi, where, prefix + "patches[" + std::to_string(i) + "].roi");
     if (!(patches[i].reflectance > 0 && patches[i].reflectance <= 1)) {
-      bad(where, "patches[" + std::to_string(i) + "].reflectance", "must be in (0, 1]");
+      bad(where, prefix + "patches[" + std::to_string(i) + "].reflectance", "must be in (0, 1]");
     }
   }
-  if (!(first_visible_offset_mm >= 0)) bad(where, "profile.first_visible_offset_mm", "must be >= 0");
-  if (!(fibre_diameter_mm > 0)) bad(where, "profile.fibre_diameter_mm", "must be > 0");
+  if (!(first_visible_offset_mm >= 0)) bad(where, prefix + "profile.first_visible_offset_mm", "must be >= 0");
+  if (!(fibre_diameter_mm > 0)) bad(where, prefix + "profile.fibre_diameter_mm", "must be > 0");
   if (profile_x_start_px < 0 || profile_x_end_px > width_px || profile_x_end_px - profile_x_start_px < 8) {
-    bad(where, "profile.x_start_px/x_end_px", "scan line must lie on the sensor and span >= 8 pixels");
+    bad(where, prefix + "profile.x_start_px/x_end_px",
+        "scan line must lie on the sensor and span >= 8 pixels");
   }
   if (static_cast<int>(fibres.size()) != band_count()) {
-    bad(where, "profile.fibres",
+    bad(where, prefix + "profile.fibres",
         std::to_string(fibres.size()) + " fibres for " + std::to_string(band_count()) + " bands");
   }
   if (static_cast<int>(power_ratio_mm2.size()) != band_count()) {
-    bad(where, "profile.power_ratio_mm2", "needs one value per band");
+    bad(where, prefix + "profile.power_ratio_mm2", "needs one value per band");
   }
   for (double p : power_ratio_mm2) {
-    if (!(p > 0 && std::isfinite(p))) bad(where, "profile.power_ratio_mm2", "values must be finite and > 0");
+    if (!(p > 0 && std::isfinite(p)))
+      bad(where, prefix + "profile.power_ratio_mm2", "values must be finite and > 0");
   }
   for (std::size_t i = 0; i < fibres.size(); ++i) {
     if (fibres[i].row_px < 0 || fibres[i].row_px >= height_px)
-      bad(where, "profile.fibres[" + std::to_string(i) + "].row_px",
+      bad(where, prefix + "profile.fibres[" + std::to_string(i) + "].row_px",
           std::to_string(fibres[i].row_px) + ": outside the sensor (rows 0.." +
               std::to_string(height_px - 1) + ")");
   }
   for (int b = 0; b < band_count(); ++b) {
     int n = 0;
     for (const auto& f : fibres) n += f.band == b;
-    if (n != 1) bad(where, "profile.fibres", "band " + std::to_string(b) + " needs exactly one fibre");
+    if (n != 1)
+      bad(where, prefix + "profile.fibres", "band " + std::to_string(b) + " needs exactly one fibre");
   }
 }
 
@@ -141,8 +146,11 @@ nlohmann::json to_json(const DeviceGeometry& g) {
 }
 
 DeviceGeometry device_geometry_from_json(const nlohmann::json& j, const std::string& where) {
-  check_header(j, where, "appfab.device_geometry", 1);
-  const JsonField doc(j, where);
+  return device_geometry_from_json(JsonField(j, where));
+}
+
+DeviceGeometry device_geometry_from_json(const JsonField& doc) {
+  check_header(doc, "appfab.device_geometry", 1);
   DeviceGeometry g;
   g.name = doc["name"].text();
   const JsonField s = doc["sensor"];
@@ -173,7 +181,7 @@ DeviceGeometry device_geometry_from_json(const nlohmann::json& j, const std::str
   for (std::size_t i = 0; i < fibres.size(); ++i)
     g.fibres.push_back(Fibre{fibres[i]["band"].int32(), fibres[i]["row_px"].int32()});
   g.power_ratio_mm2 = pr["power_ratio_mm2"].numbers();
-  g.validate(where);
+  g.validate(doc.file(), doc.path().empty() ? "" : doc.path() + ".");
   return g;
 }
 

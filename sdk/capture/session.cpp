@@ -11,12 +11,14 @@
 #include <cstring>
 #include <ctime>
 #include <filesystem>
+#include <limits>
 #include <sstream>
 
 #include "appfab/camera/records.h"
 #include "appfab/core/error.h"
 #include "appfab/core/version.h"
 #include "appfab/io/atomic_file.h"
+#include "appfab/io/json_fields.h"
 #include "appfab/io/json_file.h"
 #include "appfab/io/png.h"
 
@@ -24,9 +26,8 @@ namespace appfab::capture {
 namespace fs = std::filesystem;
 namespace {
 
-using camera::format_error;
 [[noreturn]] void bad(const std::string& where, const std::string& field, const std::string& why) {
-  format_error(where, field, why);
+  json_field_error(where, field, why);
 }
 
 nlohmann::json parse_file(const std::string& path) { return read_json_file(path); }
@@ -49,16 +50,18 @@ nlohmann::json led_json(const camera::LedState& l) {
   return {{"set", camera::led_set_name(l.set)}, {"channel", l.channel}, {"drive", l.drive}};
 }
 
-camera::LedState led_from(const nlohmann::json& j, const std::string& where, const std::string& field) {
-  if (!j.is_object() || !j.contains("set") || !j["set"].is_string() || !j.contains("channel") ||
-      !j["channel"].is_number_integer() || !j.contains("drive") || !j["drive"].is_number()) {
-    bad(where, field, "needs {set, channel, drive}");
-  }
+camera::LedState led_from(const JsonField& j) {
   camera::LedState l;
-  l.set = camera::led_set_from_name(j["set"].get<std::string>());
-  l.channel = j["channel"].get<int>();
-  l.drive = j["drive"].get<double>();
-  if (!(l.drive >= 0 && l.drive <= 1)) bad(where, field + ".drive", "must be in [0, 1]");
+  const JsonField set = j["set"];
+  const std::string name = set.text();
+  try {
+    l.set = camera::led_set_from_name(name);
+  } catch (const Error& e) {
+    set.fail(e.what());
+  }
+  l.channel = j["channel"].int32();
+  l.drive = j["drive"].number();
+  if (!(l.drive >= 0 && l.drive <= 1)) j["drive"].fail("must be in [0, 1]");
   return l;
 }
 
@@ -76,23 +79,26 @@ std::string fnv1a_hex(std::string_view bytes) { return camera::fnv1a_hex(bytes);
 
 // ---- capture plan ----------------------------------------------------------------------------
 
-void CapturePlan::validate(const std::string& where) const {
-  if (steps.empty()) bad(where, "steps", "no steps");
-  if (!(gain > 0 && std::isfinite(gain))) bad(where, "gain", "must be > 0");
+void CapturePlan::validate(const std::string& where) const { validate(where, ""); }
+
+void CapturePlan::validate(const std::string& where, const std::string& prefix) const {
+  if (steps.empty()) bad(where, prefix + "steps", "no steps");
+  if (!(gain > 0 && std::isfinite(gain))) bad(where, prefix + "gain", "must be > 0");
   for (std::size_t i = 0; i < steps.size(); ++i) {
     const auto& s = steps[i];
     const std::string pre = "steps[" + std::to_string(i) + "]";
     if (!valid_name(s.name))
-      bad(where, pre + ".name", "'" + s.name + "' must be 1-64 characters of [a-z0-9_]");
+      bad(where, prefix + pre + ".name", "'" + s.name + "' must be 1-64 characters of [a-z0-9_]");
     for (std::size_t k = 0; k < i; ++k) {
-      if (steps[k].name == s.name) bad(where, pre + ".name", "'" + s.name + "' is used twice");
+      if (steps[k].name == s.name) bad(where, prefix + pre + ".name", "'" + s.name + "' is used twice");
     }
-    if (s.exposures_us.empty()) bad(where, pre + ".exposures_us", "empty bracket");
+    if (s.exposures_us.empty()) bad(where, prefix + pre + ".exposures_us", "empty bracket");
     for (double e : s.exposures_us) {
-      if (!(e > 0 && std::isfinite(e))) bad(where, pre + ".exposures_us", "exposures must be finite and > 0");
+      if (!(e > 0 && std::isfinite(e)))
+        bad(where, prefix + pre + ".exposures_us", "exposures must be finite and > 0");
     }
-    if (!(s.led.drive >= 0 && s.led.drive <= 1)) bad(where, pre + ".led.drive", "must be in [0, 1]");
-    if (s.led.channel < 0) bad(where, pre + ".led.channel", "must be >= 0");
+    if (!(s.led.drive >= 0 && s.led.drive <= 1)) bad(where, prefix + pre + ".led.drive", "must be in [0, 1]");
+    if (s.led.channel < 0) bad(where, prefix + pre + ".led.channel", "must be >= 0");
   }
 }
 
@@ -137,38 +143,30 @@ nlohmann::json to_json(const CapturePlan& plan) {
           {"steps", steps}};
 }
 
-CapturePlan plan_from_json(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_object() || !j.contains("format") || j["format"] != "appfab.capture_plan") {
-    bad(where, "format", "expected \"appfab.capture_plan\"");
-  }
-  if (!j.contains("version") || !j["version"].is_number_integer() || j["version"].get<int>() != 1) {
-    bad(where, "version", "must be 1 (the newest this build reads)");
-  }
+namespace {
+
+CapturePlan plan_from(const JsonField& doc) {
+  check_header(doc, "appfab.capture_plan", 1);
   CapturePlan p;
-  if (j.contains("name") && j["name"].is_string()) p.name = j["name"].get<std::string>();
-  if (j.contains("gain")) {
-    if (!j["gain"].is_number()) bad(where, "gain", "not a number");
-    p.gain = j["gain"].get<double>();
-  }
-  if (!j.contains("steps") || !j["steps"].is_array()) bad(where, "steps", "missing or not an array");
-  for (std::size_t i = 0; i < j["steps"].size(); ++i) {
-    const auto& s = j["steps"][i];
-    const std::string pre = "steps[" + std::to_string(i) + "]";
+  if (const auto name = doc.find("name"); name && name->json().is_string()) p.name = name->text();
+  p.gain = doc.number_or("gain", p.gain);
+  const JsonField steps = doc["steps"];
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    const JsonField s = steps[i];
     CaptureStep st;
-    if (!s.contains("name") || !s["name"].is_string()) bad(where, pre + ".name", "missing");
-    st.name = s["name"].get<std::string>();
-    if (!s.contains("led")) bad(where, pre + ".led", "missing");
-    st.led = led_from(s["led"], where, pre + ".led");
-    if (!s.contains("exposures_us") || !s["exposures_us"].is_array())
-      bad(where, pre + ".exposures_us", "missing");
-    for (const auto& e : s["exposures_us"]) {
-      if (!e.is_number()) bad(where, pre + ".exposures_us", "not a number (NaN?)");
-      st.exposures_us.push_back(e.get<double>());
-    }
+    st.name = s["name"].text();
+    st.led = led_from(s["led"]);
+    st.exposures_us = s["exposures_us"].numbers();
     p.steps.push_back(std::move(st));
   }
-  p.validate(where);
+  p.validate(doc.file(), doc.path().empty() ? "" : doc.path() + ".");
   return p;
+}
+
+}  // namespace
+
+CapturePlan plan_from_json(const nlohmann::json& j, const std::string& where) {
+  return plan_from(JsonField(j, where));
 }
 
 CapturePlan read_plan(const std::string& path) { return plan_from_json(parse_file(path), path); }
@@ -273,18 +271,11 @@ void Session::load() {
   if (!fs::exists(mpath))
     throw Error(ErrorCode::kNotFound, "'" + dir_ + "' is not a session folder (no session.json)");
   manifest_ = parse_file(mpath);
-  if (!manifest_.is_object() || !manifest_.contains("format") || manifest_["format"] != "appfab.session") {
-    bad(mpath, "format", "expected \"appfab.session\"");
-  }
-  if (!manifest_.contains("version") || !manifest_["version"].is_number_integer() ||
-      manifest_["version"].get<int>() != 1) {
-    bad(mpath, "version", "must be 1 (the newest this build reads)");
-  }
-  if (!manifest_.contains("state") || !manifest_["state"].is_string()) bad(mpath, "state", "missing");
-  for (const char* part : {"plan", "geometry"})
-    if (!manifest_.contains(part)) bad(mpath, part, "missing");
-  plan_from_json(manifest_["plan"], mpath + " (plan)");
-  camera::device_geometry_from_json(manifest_["geometry"], mpath + " (geometry)");
+  check_header(manifest_, mpath, "appfab.session", 1);
+  const JsonField doc(manifest_, mpath);
+  doc["state"].text();
+  plan_from(doc["plan"]);
+  camera::device_geometry_from_json(doc["geometry"]);
   // Interrupted: still "capturing" but nobody running holds the lock (load() runs before resume()
   // takes the lock).
   const long pid = lock_pid(dir_);
@@ -313,18 +304,23 @@ void Session::load() {
     }
     FrameRecord r;
     try {
-      r.step = j.at("step").get<std::string>();
-      r.index = j.at("index").get<int>();
-      r.led = led_from(j.at("led"), where, "led");
-      r.exposure_us = j.at("exposure_us").get<double>();
-      r.gain = j.at("gain").get<double>();
-      r.timestamp_ns = j.at("timestamp_ns").get<std::int64_t>();
-      r.sequence = j.at("sequence").get<std::uint64_t>();
-      r.bit_depth = j.at("bit_depth").get<int>();
-      r.png_bytes = j.at("png_bytes").get<std::uint64_t>();
-      r.png_hash = j.at("png_hash").get<std::string>();
-    } catch (const nlohmann::json::exception& e) {
-      notes_.push_back("frame record '" + where + "' malformed (" + e.what() + "), frame will be recaptured");
+      const JsonField rec(j, where);
+      r.step = rec["step"].text();
+      r.index = rec["index"].int32();
+      r.led = led_from(rec["led"]);
+      r.exposure_us = rec["exposure_us"].number();
+      r.gain = rec["gain"].number();
+      r.timestamp_ns = rec["timestamp_ns"].integer(std::numeric_limits<std::int64_t>::min(),
+                                                   std::numeric_limits<std::int64_t>::max());
+      r.sequence =
+          static_cast<std::uint64_t>(rec["sequence"].integer(0, std::numeric_limits<std::int64_t>::max()));
+      r.bit_depth = rec["bit_depth"].int32();
+      r.png_bytes =
+          static_cast<std::uint64_t>(rec["png_bytes"].integer(0, std::numeric_limits<std::int64_t>::max()));
+      r.png_hash = rec["png_hash"].text();
+    } catch (const Error& e) {
+      if (e.code() != ErrorCode::kFormat) throw;
+      notes_.push_back(std::string("frame record malformed (") + e.what() + "), frame will be recaptured");
       continue;
     }
     const std::string png = frame_base(r.step, r.index) + ".png";
@@ -346,10 +342,12 @@ void Session::load() {
 
 bool Session::complete() const { return manifest_.value("state", "") == "complete"; }
 CapturePlan Session::plan() const {
-  return plan_from_json(manifest_.at("plan"), dir_ + "/session.json (plan)");
+  const std::string mpath = dir_ + "/session.json";
+  return plan_from(JsonField(manifest_, mpath)["plan"]);
 }
 camera::DeviceGeometry Session::geometry() const {
-  return camera::device_geometry_from_json(manifest_.at("geometry"), dir_ + "/session.json (geometry)");
+  const std::string mpath = dir_ + "/session.json";
+  return camera::device_geometry_from_json(JsonField(manifest_, mpath)["geometry"]);
 }
 std::string Session::kind() const { return manifest_.value("kind", "sample"); }
 

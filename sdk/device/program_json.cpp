@@ -8,6 +8,7 @@
 
 #include "appfab/core/error.h"
 #include "appfab/io/atomic_file.h"
+#include "appfab/io/json_fields.h"
 #include "appfab/io/json_file.h"
 
 namespace appfab::device {
@@ -15,25 +16,11 @@ namespace {
 
 using nlohmann::json;
 
-[[noreturn]] void format_error(const std::string& src, const std::string& what) {
-  throw Error(ErrorCode::kFormat, "'" + src + "': " + what);
-}
-
-std::uint64_t get_uint(const json& obj, const char* key, const std::string& where, const std::string& src,
-                       std::uint64_t max, std::optional<std::uint64_t> fallback = std::nullopt) {
-  if (!obj.contains(key)) {
-    if (fallback) return *fallback;
-    format_error(src, "missing field '" + where + key + "'");
-  }
-  const json& v = obj.at(key);
-  if (!v.is_number_integer() && !v.is_number_unsigned())
-    format_error(src, "'" + where + key + "' must be an integer, got " + v.dump());
-  if (v.is_number_integer() && v.get<std::int64_t>() < 0)
-    format_error(src, "'" + where + key + "' = " + v.dump() + ": must be >= 0");
-  const std::uint64_t u = v.get<std::uint64_t>();
-  if (u > max)
-    format_error(src, "'" + where + key + "' = " + v.dump() + ": must be <= " + std::to_string(max));
-  return u;
+// An unsigned integer in [0, max], or `fallback` when the member is absent and a fallback is given.
+std::uint64_t get_uint(const JsonField& obj, const char* key, std::uint64_t max,
+                       std::optional<std::uint64_t> fallback = std::nullopt) {
+  if (fallback && !obj.has(key)) return *fallback;
+  return static_cast<std::uint64_t>(obj[key].integer(0, static_cast<std::int64_t>(max)));
 }
 
 const char* set_name(std::uint8_t s) { return s == 0 ? "reflectance" : s == 1 ? "profile" : "?"; }
@@ -76,82 +63,67 @@ std::string describe_verdict(const fw::Program& p, const fw::Verdict& v) {
   }
 }
 
-fw::Program program_from_json(const json& doc, const std::string& src, const fw::Limits& limits) {
-  if (!doc.is_object()) format_error(src, "a program must be a JSON object");
-  if (!doc.contains("format") || doc["format"] != "appfab.program")
-    format_error(src, "format is " +
-                          (doc.contains("format") ? doc["format"].dump() : std::string("missing")) +
-                          ", expected \"appfab.program\"");
-  const std::uint64_t version = get_uint(doc, "version", "", src, 1000);
-  if (version != 1)
-    format_error(src, "version " + std::to_string(version) + " is not supported (this build reads 1)");
+fw::Program program_from_json(const json& j, const std::string& src, const fw::Limits& limits) {
+  check_header(j, src, "appfab.program", 1);
+  const JsonField doc(j, src);
   fw::Program p;
-  p.id = static_cast<std::uint32_t>(get_uint(doc, "id", "", src, 0xFFFFFFFFu));
-  p.lead_in_us = static_cast<std::uint32_t>(get_uint(doc, "lead_in_us", "", src, 0xFFFFFFFFu, 0));
-  p.step_gap_us = static_cast<std::uint32_t>(get_uint(doc, "step_gap_us", "", src, 0xFFFFFFFFu, 0));
-  if (!doc.contains("steps") || !doc["steps"].is_array()) format_error(src, "'steps' must be an array");
-  const json& steps = doc["steps"];
+  p.id = static_cast<std::uint32_t>(get_uint(doc, "id", 0xFFFFFFFFu));
+  p.lead_in_us = static_cast<std::uint32_t>(get_uint(doc, "lead_in_us", 0xFFFFFFFFu, 0));
+  p.step_gap_us = static_cast<std::uint32_t>(get_uint(doc, "step_gap_us", 0xFFFFFFFFu, 0));
+  const JsonField steps = doc["steps"];
   if (steps.size() > fw::kMaxSteps)
     throw Error(ErrorCode::kInvalidArgument, "'" + src + "': steps: " + std::to_string(steps.size()) +
                                                  " steps (at most " + std::to_string(fw::kMaxSteps) +
                                                  "): too_many_steps");
   p.n_steps = static_cast<std::uint8_t>(steps.size());
   for (std::size_t i = 0; i < steps.size(); ++i) {
-    const json& j = steps[i];
-    const std::string where = "steps[" + std::to_string(i) + "].";
-    if (!j.is_object()) format_error(src, "'" + where.substr(0, where.size() - 1) + "' must be an object");
-    for (const auto& [k, v] : j.items()) {
+    const JsonField step = steps[i].object();
+    const std::string& where = step.path();
+    for (const auto& [k, v] : step.json().items()) {
       static const char* known[] = {"set",          "channel", "level",   "warmup_us", "gap_us",
                                     "exposures_us", "trigger", "band_nm", "label"};
       if (std::find_if(std::begin(known), std::end(known), [&](const char* x) { return k == x; }) ==
           std::end(known))
-        format_error(src, "unknown field '" + where + k + "'");
+        json_field_error(src, where + "." + k, "unknown field");
     }
     fw::Step& s = p.steps[i];
-    if (!j.contains("set")) format_error(src, "missing field '" + where + "set'");
-    if (j["set"].is_string()) {
-      const std::string n = j["set"];
+    const JsonField set = step["set"];
+    if (set.json().is_string()) {
+      const std::string n = set.text();
       if (n == "reflectance") {
         s.set = 0;
       } else if (n == "profile") {
         s.set = 1;
       } else {
-        throw Error(ErrorCode::kInvalidArgument, "'" + src + "': " + where + "set = \"" + n +
+        throw Error(ErrorCode::kInvalidArgument, "'" + src + "': " + where + ".set = \"" + n +
                                                      "\": unknown_set (use \"reflectance\" or \"profile\")");
       }
     } else {
-      s.set = static_cast<std::uint8_t>(get_uint(j, "set", where, src, 255));
+      s.set = static_cast<std::uint8_t>(get_uint(step, "set", 255));
     }
-    s.channel = static_cast<std::uint8_t>(get_uint(j, "channel", where, src, 255));
-    s.level = static_cast<std::uint16_t>(get_uint(j, "level", where, src, 65535));
-    s.warmup_us = static_cast<std::uint32_t>(get_uint(j, "warmup_us", where, src, 0xFFFFFFFFu, 0));
-    s.gap_us = static_cast<std::uint32_t>(get_uint(j, "gap_us", where, src, 0xFFFFFFFFu, 0));
-    const std::string trig = json_string_or(j, "trigger", "hardware", src, where.substr(0, where.size() - 1));
+    s.channel = static_cast<std::uint8_t>(get_uint(step, "channel", 255));
+    s.level = static_cast<std::uint16_t>(get_uint(step, "level", 65535));
+    s.warmup_us = static_cast<std::uint32_t>(get_uint(step, "warmup_us", 0xFFFFFFFFu, 0));
+    s.gap_us = static_cast<std::uint32_t>(get_uint(step, "gap_us", 0xFFFFFFFFu, 0));
+    const std::string trig = step.text_or("trigger", "hardware");
     if (trig == "hardware") {
       s.trigger_mode = static_cast<std::uint8_t>(fw::TriggerMode::kHardware);
     } else if (trig == "frame_window") {
       s.trigger_mode = static_cast<std::uint8_t>(fw::TriggerMode::kFrameWindow);
     } else {
       throw Error(ErrorCode::kInvalidArgument,
-                  "'" + src + "': " + where + "trigger = \"" + trig +
+                  "'" + src + "': " + where + ".trigger = \"" + trig +
                       "\": bad_trigger_mode (use \"hardware\" or \"frame_window\")");
     }
-    if (!j.contains("exposures_us") || !j["exposures_us"].is_array())
-      format_error(src, "'" + where + "exposures_us' must be an array of integers (µs)");
-    const json& e = j["exposures_us"];
+    const JsonField e = step["exposures_us"];
+    if (!e.json().is_array()) e.fail("must be an array of integers (µs)");
     if (e.size() > fw::kMaxExposures)
       throw Error(ErrorCode::kInvalidArgument,
-                  "'" + src + "': " + where + "exposures_us: " + std::to_string(e.size()) +
+                  "'" + src + "': " + where + ".exposures_us: " + std::to_string(e.size()) +
                       " exposures (at most " + std::to_string(fw::kMaxExposures) + "): too_many_exposures");
     s.n_exposures = static_cast<std::uint8_t>(e.size());
-    for (std::size_t k = 0; k < e.size(); ++k) {
-      if (!e[k].is_number_unsigned() && !(e[k].is_number_integer() && e[k].get<std::int64_t>() >= 0))
-        format_error(src, "'" + where + "exposures_us[" + std::to_string(k) + "]' must be an integer >= 0");
-      const std::uint64_t v = e[k].get<std::uint64_t>();
-      if (v > 0xFFFFFFFFu)
-        format_error(src, "'" + where + "exposures_us[" + std::to_string(k) + "]' too large");
-      s.exposure_us[k] = static_cast<std::uint32_t>(v);
-    }
+    for (std::size_t k = 0; k < e.size(); ++k)
+      s.exposure_us[k] = static_cast<std::uint32_t>(e[k].integer(0, 0xFFFFFFFF));
   }
   const fw::Verdict v = fw::validate(p, limits);
   if (!v.ok()) throw Error(ErrorCode::kInvalidArgument, "'" + src + "': " + describe_verdict(p, v));

@@ -7,6 +7,7 @@
 
 #include "appfab/core/error.h"
 #include "appfab/io/atomic_file.h"
+#include "appfab/io/json_fields.h"
 #include "appfab/io/json_file.h"
 
 namespace appfab::fit {
@@ -17,18 +18,11 @@ using nlohmann::json;
   throw Error(ErrorCode::kFormat, field + ": " + why);
 }
 
-std::vector<std::vector<double>> matrix(const json& j, const std::string& field, std::size_t rows,
-                                        std::size_t cols) {
-  if (!j.is_array() || j.size() != rows) fail(field, "must be an array of " + std::to_string(rows) + " rows");
+std::vector<std::vector<double>> matrix(const JsonField& j, std::size_t rows, std::size_t cols) {
+  if (!j.json().is_array() || j.size() != rows)
+    j.fail("must be an array of " + std::to_string(rows) + " rows");
   std::vector<std::vector<double>> out(rows);
-  for (std::size_t p = 0; p < rows; ++p) {
-    const std::string f = field + "[" + std::to_string(p) + "]";
-    if (!j[p].is_array() || j[p].size() != cols) fail(f, "must hold " + std::to_string(cols) + " numbers");
-    for (std::size_t b = 0; b < cols; ++b) {
-      if (!j[p][b].is_number()) fail(f, "must hold numbers");
-      out[p].push_back(j[p][b].get<double>());
-    }
-  }
+  for (std::size_t p = 0; p < rows; ++p) out[p] = j[p].numbers(cols);
   return out;
 }
 }  // namespace
@@ -114,36 +108,17 @@ void to_json(nlohmann::json& j, const PigmentSet& p) {
        {"sigma_a_per_mm", p.sigma_a_per_mm},   {"diagnostics", p.diagnostics}};
 }
 
+// Messages name the field path; read_pigments adds the file.
 void from_json(const nlohmann::json& j, PigmentSet& out) {
-  if (!j.is_object()) fail("document", "must be a JSON object");
-  if (!j.contains("format") || j["format"] != "appfab.pigments") fail("format", "must be 'appfab.pigments'");
-  if (!j.contains("version") || !j["version"].is_number_integer())
-    fail("version", "missing or not an integer");
-  const int v = j["version"].get<int>();
-  if (v < 1 || v > kPigmentsFormatVersion)
-    fail("version",
-         std::to_string(v) + " is not supported (newest: " + std::to_string(kPigmentsFormatVersion) + ")");
+  const std::string no_file;
+  const JsonField doc(j, no_file);
+  check_header(doc, "appfab.pigments", kPigmentsFormatVersion);
   PigmentSet p;
-  if (!j.contains("components") || !j["components"].is_array()) fail("components", "missing or not an array");
-  for (const auto& c : j["components"]) {
-    if (!c.is_string()) fail("components", "must hold names");
-    p.components.push_back(c.get<std::string>());
-  }
-  if (j.contains("base")) {
-    if (!j["base"].is_string()) fail("base", "must be a string");
-    p.base = j["base"].get<std::string>();
-  }
-  if (!j.contains("band_centres_nm") || !j["band_centres_nm"].is_array()) fail("band_centres_nm", "missing");
-  for (const auto& c : j["band_centres_nm"]) {
-    if (!c.is_number()) fail("band_centres_nm", "must hold numbers");
-    p.band_centres_nm.push_back(c.get<double>());
-  }
-  for (const char* key : {"sigma_s_per_mm", "sigma_a_per_mm"})
-    if (!j.contains(key)) fail(key, "missing field");
-  p.sigma_s_per_mm =
-      matrix(j["sigma_s_per_mm"], "sigma_s_per_mm", p.components.size(), p.band_centres_nm.size());
-  p.sigma_a_per_mm =
-      matrix(j["sigma_a_per_mm"], "sigma_a_per_mm", p.components.size(), p.band_centres_nm.size());
+  p.components = doc["components"].texts();
+  p.base = doc.text_or("base", p.base);
+  p.band_centres_nm = doc["band_centres_nm"].numbers();
+  p.sigma_s_per_mm = matrix(doc["sigma_s_per_mm"], p.components.size(), p.band_centres_nm.size());
+  p.sigma_a_per_mm = matrix(doc["sigma_a_per_mm"], p.components.size(), p.band_centres_nm.size());
   if (j.contains("diagnostics")) p.diagnostics = j["diagnostics"];
   p.validate();
   out = std::move(p);

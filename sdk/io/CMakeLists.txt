@@ -5,5 +5,5 @@ appfab_add_library(io
 
 appfab_add_test(io_tests
   SOURCES tests/png_test.cpp tests/plot_test.cpp tests/atomic_file_test.cpp tests/exr_test.cpp
-          tests/measurement_test.cpp tests/input_limits_test.cpp tests/image_limits_test.cpp
+          tests/measurement_test.cpp tests/json_fields_test.cpp tests/input_limits_test.cpp tests/image_limits_test.cpp
   LIBS appfab::io appfab_test_support OpenEXR::OpenEXR)

@@ -44,21 +44,26 @@ void json_field_error(const std::string& file, const std::string& field, const s
 
 int check_header(const nlohmann::json& doc, const std::string& file, std::string_view format,
                  int newest_version) {
-  const JsonField root(doc, file);
-  root.object();
-  const std::string f = root["format"].text();
-  if (f != format) json_field_error(file, "format", "'" + f + "' is not '" + std::string(format) + "'");
-  const JsonField v = root["version"];
+  return check_header(JsonField(doc, file), format, newest_version);
+}
+
+int check_header(const JsonField& doc, std::string_view format, int newest_version) {
+  doc.object();
+  const JsonField fmt = doc["format"];
+  const std::string f = fmt.text();
+  if (f != format) fmt.fail("'" + f + "' is not '" + std::string(format) + "'");
+  const JsonField v = doc["version"];
+  const auto newer = [&](const std::string& version) {
+    v.fail(version + " is newer than this build reads (" + std::to_string(newest_version) +
+           "); update appfab");
+  };
   if (!v.json().is_number_integer()) v.fail("must be an integer, " + got(v.json()));
   if (v.json().is_number_unsigned() &&
       v.json().get<std::uint64_t>() > static_cast<std::uint64_t>(newest_version))
-    v.fail(brief(v.json()) + " is newer than this build reads (" + std::to_string(newest_version) +
-           "); update appfab");
+    newer(brief(v.json()));
   const auto version = v.json().get<std::int64_t>();
   if (version < 1) v.fail(std::to_string(version) + " is not a valid version");
-  if (version > newest_version)
-    v.fail(std::to_string(version) + " is newer than this build reads (" + std::to_string(newest_version) +
-           "); update appfab");
+  if (version > newest_version) newer(std::to_string(version));
   return static_cast<int>(version);
 }
 

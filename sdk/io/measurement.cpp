@@ -7,6 +7,7 @@
 
 #include "appfab/core/error.h"
 #include "appfab/io/atomic_file.h"
+#include "appfab/io/json_fields.h"
 #include "appfab/io/json_file.h"
 
 namespace appfab {
@@ -30,45 +31,6 @@ std::string num(double v) {
   os.precision(10);
   os << v;
   return os.str();
-}
-
-const json& member(const json& j, const std::string& ctx, const char* key) {
-  if (!j.is_object()) fail(ctx.empty() ? "document" : ctx, "must be a JSON object");
-  auto it = j.find(key);
-  if (it == j.end()) fail(ctx.empty() ? key : ctx + "." + key, "missing field");
-  return *it;
-}
-
-double number(const json& v, const std::string& field) {
-  if (!v.is_number()) fail(field, std::string("must be a number, got ") + v.type_name());
-  const double x = v.get<double>();
-  if (!std::isfinite(x)) fail(field, "must be finite");
-  return x;
-}
-
-std::vector<double> numbers(const json& v, const std::string& field) {
-  if (!v.is_array()) fail(field, std::string("must be an array of numbers, got ") + v.type_name());
-  std::vector<double> out;
-  out.reserve(v.size());
-  for (std::size_t i = 0; i < v.size(); ++i) out.push_back(number(v[i], field + idx(i)));
-  return out;
-}
-
-std::string text(const json& v, const std::string& field) {
-  if (!v.is_string()) fail(field, std::string("must be a string, got ") + v.type_name());
-  return v.get<std::string>();
-}
-
-void check_header(const json& j, const char* format, int newest) {
-  const std::string f = text(member(j, "", "format"), "format");
-  if (f != format) fail("format", "'" + f + "' is not '" + format + "'");
-  const json& v = member(j, "", "version");
-  if (!v.is_number_integer()) fail("version", "must be an integer");
-  const int version = v.get<int>();
-  if (version < 1) fail("version", std::to_string(version) + " is not a valid version");
-  if (version > newest)
-    fail("version", std::to_string(version) + " is newer than this build reads (" + std::to_string(newest) +
-                        "); update appfab");
 }
 
 void validate_band(const BandMeasurement& b, const std::string& ctx) {
@@ -104,45 +66,45 @@ void validate_band(const BandMeasurement& b, const std::string& ctx) {
   }
 }
 
-Measurement parse_measurement(const json& j) {
-  check_header(j, "appfab.measurement", kMeasurementFormatVersion);
+// The fields of a measurement, not yet validated as a whole. Messages name the field path only: the
+// callers add the file (with_file_context).
+Measurement measurement_fields(const JsonField& doc) {
+  check_header(doc, "appfab.measurement", kMeasurementFormatVersion);
   Measurement m;
-  if (j.contains("sample")) m.sample = text(j["sample"], "sample");
-  const json& d = member(j, "", "thickness_mm");
-  m.thickness_mm = d.is_null() ? std::numeric_limits<double>::infinity() : number(d, "thickness_mm");
-  if (j.contains("eta")) m.eta = number(j["eta"], "eta");
-  if (j.contains("fibre_diameter_mm"))
-    m.fibre_diameter_mm = number(j["fibre_diameter_mm"], "fibre_diameter_mm");
-  const json& bands = member(j, "", "bands");
-  if (!bands.is_array()) fail("bands", "must be an array");
+  m.sample = doc.text_or("sample", m.sample);
+  const JsonField d = doc["thickness_mm"];
+  m.thickness_mm = d.is_null() ? std::numeric_limits<double>::infinity() : d.number();
+  m.eta = doc.number_or("eta", m.eta);
+  m.fibre_diameter_mm = doc.number_or("fibre_diameter_mm", m.fibre_diameter_mm);
+  const JsonField bands = doc["bands"];
   for (std::size_t i = 0; i < bands.size(); ++i) {
-    const std::string ctx = "bands[" + std::to_string(i) + "]";
-    const json& jb = bands[i];
+    const JsonField jb = bands[i];
     BandMeasurement b;
-    b.centre_nm = number(member(jb, ctx, "centre_nm"), ctx + ".centre_nm");
-    b.rho = number(member(jb, ctx, "rho"), ctx + ".rho");
-    b.rho_sigma = jb.contains("rho_sigma") ? number(jb["rho_sigma"], ctx + ".rho_sigma") : 0.0;
-    if (jb.contains("profile") && !jb["profile"].is_null()) {
-      const json& p = jb["profile"];
-      const std::string pc = ctx + ".profile";
-      b.r_mm = numbers(member(p, pc, "r_mm"), pc + ".r_mm");
-      b.profile = numbers(member(p, pc, "value"), pc + ".value");
-      if (p.contains("sigma"))
-        b.profile_sigma = numbers(p["sigma"], pc + ".sigma");
+    b.centre_nm = jb["centre_nm"].number();
+    b.rho = jb["rho"].number();
+    b.rho_sigma = jb.number_or("rho_sigma", 0.0);
+    if (const auto p = jb.find("profile"); p && !p->is_null()) {
+      b.r_mm = (*p)["r_mm"].numbers();
+      b.profile = (*p)["value"].numbers();
+      if (const auto sigma = p->find("sigma"))
+        b.profile_sigma = sigma->numbers();
       else
         b.profile_sigma.assign(b.r_mm.size(), 0.0);
     }
-    if (jb.contains("fit_range_mm") && !jb["fit_range_mm"].is_null()) {
-      const auto r = numbers(jb["fit_range_mm"], ctx + ".fit_range_mm");
-      if (r.size() != 2) fail(ctx + ".fit_range_mm", "must hold two numbers [r0, r1]");
-      b.fit_range_mm = std::array<double, 2>{r[0], r[1]};
+    if (const auto r = jb.find("fit_range_mm"); r && !r->is_null()) {
+      const auto v = r->numbers();
+      if (v.size() != 2) r->fail("must hold two numbers [r0, r1]");
+      b.fit_range_mm = std::array<double, 2>{v[0], v[1]};
     }
     m.bands.push_back(std::move(b));
   }
-  if (j.contains("provenance")) {
-    if (!j["provenance"].is_object()) fail("provenance", "must be an object");
-    m.provenance = j["provenance"];
-  }
+  if (const auto p = doc.find("provenance")) m.provenance = p->object().json();
+  return m;
+}
+
+Measurement parse_measurement(const json& j) {
+  const std::string no_file;
+  Measurement m = measurement_fields(JsonField(j, no_file));
   m.validate();
   return m;
 }
@@ -299,51 +261,49 @@ void to_json(nlohmann::json& j, const Database& db) {
 }
 
 namespace {
-Database parse_database(const json& j, const std::string& folder) {
-  check_header(j, "appfab.database", kDatabaseFormatVersion);
+Database parse_database(const JsonField& doc, const std::string& folder) {
+  check_header(doc, "appfab.database", kDatabaseFormatVersion);
   Database db;
-  const json& comps = member(j, "", "components");
-  if (!comps.is_array()) fail("components", "must be an array of names");
-  for (std::size_t p = 0; p < comps.size(); ++p)
-    db.components.push_back(text(comps[p], "components[" + std::to_string(p) + "]"));
-  if (j.contains("base")) db.base = text(j["base"], "base");
-  const json& samples = member(j, "", "samples");
-  if (!samples.is_array()) fail("samples", "must be an array");
+  db.components = doc["components"].texts();
+  db.base = doc.text_or("base", db.base);
+  const JsonField samples = doc["samples"];
   for (std::size_t m = 0; m < samples.size(); ++m) {
-    const std::string ctx = "samples[" + std::to_string(m) + "]";
-    const json& js = samples[m];
+    const JsonField js = samples[m];
     DatabaseSample s;
-    const json& conc = member(js, ctx, "concentrations");
-    if (!conc.is_object()) fail(ctx + ".concentrations", "must be an object {component: fraction}");
-    for (auto it = conc.begin(); it != conc.end(); ++it)
-      s.concentrations[it.key()] = number(it.value(), ctx + ".concentrations." + it.key());
-    if (js.contains("dilution_set")) s.dilution_set = text(js["dilution_set"], ctx + ".dilution_set");
-    if (js.contains("measurement")) {
-      try {
-        s.measurement = parse_measurement(js["measurement"]);
-      } catch (const Error& e) {
-        fail(ctx + ".measurement", e.what());
-      }
-    } else if (js.contains("measurement_file")) {
-      std::filesystem::path p = text(js["measurement_file"], ctx + ".measurement_file");
+    const JsonField conc = js["concentrations"];
+    if (!conc.json().is_object()) conc.fail("must be an object {component: fraction}");
+    for (auto it = conc.json().begin(); it != conc.json().end(); ++it)
+      s.concentrations[it.key()] = conc[it.key()].number();
+    s.dilution_set = js.text_or("dilution_set", s.dilution_set);
+    if (const auto jm = js.find("measurement")) {
+      s.measurement = measurement_fields(*jm);  // validated with the database
+    } else if (const auto file = js.find("measurement_file")) {
+      std::filesystem::path p = file->text();
       if (p.is_relative() && !folder.empty()) p = std::filesystem::path(folder) / p;
       s.measurement = read_measurement(p.string());
     } else {
-      fail(ctx, "needs 'measurement' or 'measurement_file'");
+      fail(js.path(), "needs 'measurement' or 'measurement_file'");
     }
-    s.name = js.contains("name") ? text(js["name"], ctx + ".name") : s.measurement.sample;
+    s.name = js.text_or("name", s.measurement.sample);
     db.samples.push_back(std::move(s));
   }
-  if (j.contains("provenance")) {
-    if (!j["provenance"].is_object()) fail("provenance", "must be an object");
-    db.provenance = j["provenance"];
-  }
+  if (const auto p = doc.find("provenance")) db.provenance = p->object().json();
   db.validate();
   return db;
 }
 }  // namespace
 
-void from_json(const nlohmann::json& j, Database& db) { db = parse_database(j, ""); }
+void from_json(const nlohmann::json& j, Database& db) {
+  const std::string no_file;
+  db = parse_database(JsonField(j, no_file), "");
+}
+
+namespace {
+Database parse_database(const json& j, const std::string& folder) {
+  const std::string no_file;
+  return parse_database(JsonField(j, no_file), folder);
+}
+}  // namespace
 
 Database read_database(const std::string& path) {
   const json doc = read_json_file(path);

@@ -20,6 +20,7 @@
 #include "appfab/core/progress.h"
 #include "appfab/core/version.h"
 #include "appfab/io/atomic_file.h"
+#include "appfab/io/json_fields.h"
 #include "appfab/io/json_file.h"
 #include "appfab/optics/fresnel.h"
 #include "appfab/optics/rte_slab.h"
@@ -196,43 +197,36 @@ void RhoTable::save(const std::string& path, const std::string& command) const {
 }
 
 RhoTable RhoTable::load(const std::string& path) {
-  const nlohmann::json doc = read_json_file(path);
-  check_json_format(doc, path, kFormat, kVersion);
-  try {
-    RhoTable t;
-    t.eta_ = doc.at("eta").get<double>();
-    t.quadrature_points_ = doc.value("quadrature_points", 0);
-    t.provenance_ = doc.value("provenance", "");
-    const auto& U = doc.at("u_log10_one_minus_albedo");
-    const auto& V = doc.at("v_log10_optical_thickness");
-    const int nu = U.at("count").get<int>(), nv = V.at("count").get<int>();
-    if (nu < 5 || nv < 5) throw Error(ErrorCode::kFormat, "'" + path + "': fewer than 5 nodes on an axis");
-    const double umin = U.at("min").get<double>(), umax = U.at("max").get<double>();
-    const double vmin = V.at("min").get<double>(), vmax = V.at("max").get<double>();
-    if (!(umin < umax && vmin < vmax)) throw Error(ErrorCode::kFormat, "'" + path + "': empty grid range");
-    for (int i = 0; i < nu; ++i) t.u_.push_back(i + 1 == nu ? umax : umin + (umax - umin) * i / (nu - 1));
-    for (int j = 0; j < nv; ++j) t.v_.push_back(j + 1 == nv ? vmax : vmin + (vmax - vmin) * j / (nv - 1));
-    const auto& rows = doc.at("rho");
-    if (!rows.is_array() || int(rows.size()) != nu)
-      throw Error(ErrorCode::kFormat, "'" + path + "': 'rho' must have " + std::to_string(nu) + " rows");
-    for (const auto& r : rows) {
-      if (!r.is_array() || int(r.size()) != nv)
-        throw Error(ErrorCode::kFormat,
-                    "'" + path + "': every 'rho' row must have " + std::to_string(nv) + " values");
-      for (const auto& x : r) t.f_.push_back(x.get<double>());
-    }
-    t.finf_ = doc.at("rho_semi_infinite").get<std::vector<double>>();
-    if (int(t.finf_.size()) != nu)
-      throw Error(ErrorCode::kFormat,
-                  "'" + path + "': 'rho_semi_infinite' must have " + std::to_string(nu) + " values");
-    for (double x : t.f_)
-      if (!std::isfinite(x) || x < 0)
-        throw Error(ErrorCode::kFormat, "'" + path + "': non-finite or negative rho");
-    t.prepare();
-    return t;
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(ErrorCode::kFormat, "'" + path + "': " + e.what());
+  const nlohmann::json j = read_json_file(path);
+  check_header(j, path, kFormat, kVersion);
+  const JsonField doc(j, path);
+  RhoTable t;
+  t.eta_ = doc["eta"].number();
+  t.quadrature_points_ = doc.has("quadrature_points") ? doc["quadrature_points"].int32() : 0;
+  t.provenance_ = doc.text_or("provenance", "");
+  const JsonField U = doc["u_log10_one_minus_albedo"], V = doc["v_log10_optical_thickness"];
+  const int nu = static_cast<int>(U["count"].integer(5, 1 << 20));
+  const int nv = static_cast<int>(V["count"].integer(5, 1 << 20));
+  const double umin = U["min"].number(), umax = U["max"].number();
+  const double vmin = V["min"].number(), vmax = V["max"].number();
+  if (!(umin < umax)) U.fail("empty grid range (min must be < max)");
+  if (!(vmin < vmax)) V.fail("empty grid range (min must be < max)");
+  for (int i = 0; i < nu; ++i) t.u_.push_back(i + 1 == nu ? umax : umin + (umax - umin) * i / (nu - 1));
+  for (int k = 0; k < nv; ++k) t.v_.push_back(k + 1 == nv ? vmax : vmin + (vmax - vmin) * k / (nv - 1));
+  const JsonField rows = doc["rho"];
+  if (int(rows.size()) != nu)
+    rows.fail("must have " + std::to_string(nu) + " rows, got " + std::to_string(rows.size()));
+  for (int i = 0; i < nu; ++i) {
+    const JsonField row = rows[static_cast<std::size_t>(i)];
+    for (double x : row.numbers(static_cast<std::size_t>(nv))) t.f_.push_back(x);
   }
+  for (std::size_t i = 0; i < t.f_.size(); ++i)
+    if (t.f_[i] < 0)
+      rows[i / static_cast<std::size_t>(nv)][i % static_cast<std::size_t>(nv)].fail(
+          nlohmann::json(t.f_[i]).dump() + ": must be >= 0");
+  t.finf_ = doc["rho_semi_infinite"].numbers(static_cast<std::size_t>(nu));
+  t.prepare();
+  return t;
 }
 
 RhoTable RhoTable::from_nodes(double eta, std::vector<double> u, std::vector<double> v,

@@ -7,4 +7,5 @@ appfab_add_test(recipe_tests SOURCES tests/recipe_test.cpp tests/dilution_test.c
 # Weight limits of the dilution plan (docs/conventions.md, "Work limits").
 if(TARGET recipe_tests)
   target_sources(recipe_tests PRIVATE tests/limits_test.cpp)
+  target_link_libraries(recipe_tests PRIVATE appfab_test_support)
 endif()

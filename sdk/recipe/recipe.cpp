@@ -6,6 +6,7 @@
 
 #include "appfab/core/error.h"
 #include "appfab/io/atomic_file.h"
+#include "appfab/io/json_fields.h"
 #include "appfab/io/json_file.h"
 
 namespace appfab::recipe {
@@ -23,12 +24,6 @@ std::string num(double v) {
   return os.str();
 }
 
-double number(const json& v, const std::string& field) {
-  if (!v.is_number()) fail(field, std::string("must be a number, got ") + v.type_name());
-  const double x = v.get<double>();
-  if (!std::isfinite(x)) fail(field, "must be finite");
-  return x;
-}
 }  // namespace
 
 void Recipe::validate() const {
@@ -60,28 +55,19 @@ void to_json(nlohmann::json& j, const Recipe& r) {
        {"provenance", r.provenance}};
 }
 
+// Messages name the field path; read_recipe adds the file.
 void from_json(const nlohmann::json& j, Recipe& r) {
-  if (!j.is_object()) fail("document", "must be a JSON object");
-  if (!j.contains("format") || !j["format"].is_string() || j["format"].get<std::string>() != "appfab.recipe")
-    fail("format", "must be 'appfab.recipe'");
-  if (!j.contains("version") || !j["version"].is_number_integer())
-    fail("version", "missing or not an integer");
-  const int version = j["version"].get<int>();
-  if (version < 1 || version > kRecipeFormatVersion)
-    fail("version", std::to_string(version) +
-                        " is not supported (newest: " + std::to_string(kRecipeFormatVersion) + ")");
+  const std::string no_file;
+  const JsonField doc(j, no_file);
+  check_header(doc, "appfab.recipe", kRecipeFormatVersion);
   Recipe out;
-  if (j.contains("name")) {
-    if (!j["name"].is_string()) fail("name", "must be a string");
-    out.name = j["name"].get<std::string>();
-  }
-  if (!j.contains("concentrations") || !j["concentrations"].is_object())
-    fail("concentrations", "missing or not an object {pigment: fraction}");
+  out.name = doc.text_or("name", out.name);
+  const JsonField conc = doc["concentrations"];
+  if (!conc.json().is_object()) conc.fail("must be an object {pigment: fraction}");
   for (auto it = j["concentrations"].begin(); it != j["concentrations"].end(); ++it)
-    out.concentrations[it.key()] = number(it.value(), "concentrations." + it.key());
-  if (j.contains("max_fraction")) out.max_fraction = number(j["max_fraction"], "max_fraction");
-  if (j.contains("thickness_mm") && !j["thickness_mm"].is_null())
-    out.thickness_mm = number(j["thickness_mm"], "thickness_mm");
+    out.concentrations[it.key()] = conc[it.key()].number();
+  out.max_fraction = doc.number_or("max_fraction", out.max_fraction);
+  if (const auto t = doc.find("thickness_mm"); t && !t->is_null()) out.thickness_mm = t->number();
   if (j.contains("prediction")) out.prediction = j["prediction"];
   if (j.contains("provenance")) out.provenance = j["provenance"];
   out.validate();

@@ -200,6 +200,34 @@ INSTANTIATE_TEST_SUITE_P(Readers, JsonReaderBadInput, ::testing::ValuesIn(all_pa
                            return i.param.reader.name + "_" + i.param.bad.name;
                          });
 
+// The header check reads the same in every reader (appfab/io/json_fields.h, check_header).
+class JsonReaderHeader : public ::testing::TestWithParam<Reader> {};
+
+TEST_P(JsonReaderHeader, OtherFormatsAndNewerVersionsReadTheSameEverywhere) {
+  const Reader& r = GetParam();
+  testing::TempDir dir("appfab_json_header_" + r.name);
+  const std::string path = dir / r.file_name;
+  fs::create_directories(fs::path(path).parent_path());
+  const auto message = [&] {
+    try {
+      r.read(path);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("(accepted)");
+  };
+  write(path, R"({"format": "appfab.other", "version": 1})");
+  EXPECT_EQ(message(), "'" + path + "': format: 'appfab.other' is not '" + r.format + "'");
+  write(path, "{\"format\": \"" + r.format + "\", \"version\": 99}");
+  EXPECT_EQ(message().rfind("'" + path + "': version: 99 is newer than this build reads (", 0), 0u)
+      << message();
+  write(path, "{\"format\": \"" + r.format + "\"}");
+  EXPECT_EQ(message(), "'" + path + "': version: missing field");
+}
+
+INSTANTIATE_TEST_SUITE_P(Readers, JsonReaderHeader, ::testing::ValuesIn(readers()),
+                         [](const ::testing::TestParamInfo<Reader>& i) { return i.param.name; });
+
 // Nesting at the limit is no depth error: the reader goes on and judges the content.
 class JsonReaderAtTheDepthLimit : public ::testing::TestWithParam<Reader> {};
 

@@ -7,7 +7,8 @@
 //   a newer version     "'P': version: <newest+1> is newer than this build reads (<newest>); update appfab"
 //   a missing field     "'P': <missing>: missing field"                (c.missing, a JSON pointer)
 //   a NaN               "'P': <not_finite>: must be a finite number, got null (NaN or infinity)"
-//                       (nlohmann writes NaN as null; c.not_finite, a JSON pointer)
+//                       (nlohmann writes NaN as null; c.not_finite, a JSON pointer; c.nan_why
+//                       for an integer field)
 // JSON pointers ("/profile/fibres/0/row_px") are named in messages as field paths
 // ("profile.fibres[0].row_px").
 #pragma once
@@ -32,6 +33,8 @@ struct ReaderCase {
   int newest_version = 1;  // the newest version the reader reads
   std::string missing;     // JSON pointer of a required field
   std::string not_finite;  // JSON pointer of a number field
+  // What a NaN there is (an integer field says "must be an integer, got null").
+  std::string nan_why = "must be a finite number, got null (NaN or infinity)";
 };
 
 // "/a/0/b" -> "a[0].b"
@@ -72,6 +75,12 @@ inline void expect_reader_errors(const ReaderCase& c, const std::function<void(c
                                                  " is newer than this build reads (" +
                                                  std::to_string(c.newest_version) + "); update appfab");
 
+  if (c.missing.empty() || c.not_finite.empty()) {
+    // A reader that takes no required field besides the header (or no number) has only the header
+    // cases; say so in the test.
+    ADD_FAILURE() << "expect_reader_errors needs a required field and a number field";
+    return;
+  }
   j = c.good;
   const nlohmann::json::json_pointer missing(c.missing);
   ASSERT_TRUE(j.contains(missing)) << c.missing;
@@ -84,8 +93,7 @@ inline void expect_reader_errors(const ReaderCase& c, const std::function<void(c
   ASSERT_TRUE(j.contains(nan) && j[nan].is_number()) << c.not_finite;
   j[nan] = std::numeric_limits<double>::quiet_NaN();  // dumped as null
   write_json(c.path, j);
-  EXPECT_EQ(error_of([&] { read(c.path); }),
-            q + field_path_of(c.not_finite) + ": must be a finite number, got null (NaN or infinity)");
+  EXPECT_EQ(error_of([&] { read(c.path); }), q + field_path_of(c.not_finite) + ": " + c.nan_why);
 }
 
 }  // namespace appfab::testing

@@ -8,6 +8,7 @@
 
 #include "appfab/core/error.h"
 #include "appfab/io/atomic_file.h"
+#include "error_of.h"
 #include "synthetic.h"
 
 namespace appfab::cam {
@@ -150,8 +151,20 @@ TEST(Surface, ReadsTheLensJsonHeightmapField) {
   EXPECT_EQ(fine.map.nx, 96);                       // (20 - 1) * 5 + 1
   EXPECT_NEAR(fine.map.x_mm(15), m.x_mm(3), 1e-9);  // original samples kept
   EXPECT_FLOAT_EQ(fine.map.at(15, 20), 3.5f);
-  write_file_atomic(dir + "/bad.json", R"({"format": "appfab.lens", "version": 1})");
-  EXPECT_THROW(load_surface(dir + "/bad.json"), Error);
+  // The reader's messages name the file and the field (appfab/io/json_fields.h). CAM takes only
+  // the height map's name from a lens.json: it has no number to be NaN.
+  const std::string bad = dir + "/bad.json";
+  write_file_atomic(bad, R"({"format": "appfab.lens", "version": 1})");
+  EXPECT_EQ(appfab::testing::error_of([&] { load_surface(bad); }), "'" + bad + "': heightmap: missing field");
+  write_file_atomic(bad, R"({"format": "appfab.stl", "version": 1, "heightmap": "heightmap.exr"})");
+  EXPECT_EQ(appfab::testing::error_of([&] { load_surface(bad); }),
+            "'" + bad + "': format: 'appfab.stl' is not 'appfab.lens'");
+  write_file_atomic(bad, R"({"format": "appfab.lens", "version": 2, "heightmap": "heightmap.exr"})");
+  EXPECT_EQ(appfab::testing::error_of([&] { load_surface(bad); }),
+            "'" + bad + "': version: 2 is newer than this build reads (1); update appfab");
+  write_file_atomic(bad, R"({"format": "appfab.lens", "version": 1, "heightmap": 7})");
+  EXPECT_EQ(appfab::testing::error_of([&] { load_surface(bad); }),
+            "'" + bad + "': heightmap: must be a string, got number 7");
   EXPECT_THROW(load_surface(dir + "/x.obj"), Error);
 }
 

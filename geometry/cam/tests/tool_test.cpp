@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <numbers>
@@ -13,6 +14,10 @@
 #include "appfab/core/error.h"
 #include "appfab/core/paths.h"
 #include "appfab/io/atomic_file.h"
+#include "appfab/io/json_file.h"
+#include "error_of.h"
+#include "json_reader_cases.h"
+#include "temp_dir.h"
 
 namespace appfab::cam {
 namespace {
@@ -92,11 +97,11 @@ TEST(Machine, WrongTypesNameTheFileAndField) {
     const char* says;
   };
   for (const Edit& e :
-       {Edit{"name", 42, "field 'name' must be a string, got number 42"},
-        Edit{"language", nlohmann::json::array(), "field 'language' must be a string"},
-        Edit{"description", true, "field 'description' must be a string"},
-        Edit{"unconfirmed", nlohmann::json::array({1}), "field 'unconfirmed[0]' must be a string"},
-        Edit{"version", "1", "field 'version' must be an integer"}}) {
+       {Edit{"name", 42, "name: must be a string, got number 42"},
+        Edit{"language", nlohmann::json::array(), "language: must be a string, got array"},
+        Edit{"description", true, "description: must be a string, got boolean true"},
+        Edit{"unconfirmed", nlohmann::json::array({1}), "unconfirmed[0]: must be a string, got number 1"},
+        Edit{"version", "1", "version: must be an integer, got string \"1\""}}) {
     auto j = nlohmann::json::parse(good);
     j[e.field] = e.value;
     write_file_atomic(path, j.dump());
@@ -111,6 +116,36 @@ TEST(Machine, WrongTypesNameTheFileAndField) {
     }
   }
   std::filesystem::remove_all(dir);
+}
+
+// The readers' messages name the file and the field (appfab/io/json_fields.h).
+TEST(Machine, ReaderNamesFileAndFieldOfAWrongFormatNewerVersionMissingFieldAndNaN) {
+  const appfab::testing::TempDir dir("machine_reader");
+  const nlohmann::json good = read_json_file(data_path("cam/machines/roland-egx600.json"));
+  appfab::testing::expect_reader_errors(
+      {dir / "m.json", good, "appfab.cam_machine", 1, "/work_area_mm/y", "/feed_z_mm_per_s/max"},
+      [](const std::string& p) { load_machine_file(p); });
+  nlohmann::json j = good;
+  j["coordinate_step_mm"] = -0.01;
+  appfab::testing::write_json(dir / "m.json", j);
+  EXPECT_EQ(appfab::testing::error_of([&] { load_machine_file(dir / "m.json"); }),
+            "'" + (dir / "m.json") + "': coordinate_step_mm: -0.01: must be > 0");
+}
+
+// The tool defaults behind every tool spec (<data>/cam/tools.json), read from a data folder of the
+// test's own through APPFAB_DATA_DIR.
+TEST(Tool, DefaultsReaderNamesFileAndFieldOfAWrongFormatNewerVersionMissingFieldAndNaN) {
+  const appfab::testing::TempDir dir("tool_defaults_reader");
+  std::filesystem::create_directories(dir.path / "cam");
+  const nlohmann::json good = read_json_file(data_path("cam/tools.json"));
+  ::setenv("APPFAB_DATA_DIR", dir.str().c_str(), 1);
+  struct Unset {
+    ~Unset() { ::unsetenv("APPFAB_DATA_DIR"); }
+  } unset;
+  appfab::testing::expect_reader_errors(
+      {dir / "cam/tools.json", good, "appfab.cam_tools", 1, "/defaults/vbit/plunge_mm_per_s",
+       "/defaults/vbit/cutting_diameter_mm"},
+      [](const std::string&) { parse_tool("vbit:30:0.1"); });
 }
 
 TEST(Machine, UnknownNameListsTheKnownOnes) {

@@ -10,6 +10,8 @@
 #include "appfab/core/error.h"
 #include "appfab/io/atomic_file.h"
 #include "appfab/lens/example.h"
+#include "error_of.h"
+#include "json_reader_cases.h"
 
 namespace appfab::lens {
 namespace {
@@ -110,6 +112,17 @@ TEST(Design, LensJsonRoundTrip) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("bad.json"), std::string::npos);
   }
+  // The reader's messages name the file and the field (appfab/io/json_fields.h).
+  const std::string json_path = (dir / "lens.json").string();
+  const nlohmann::json good = nlohmann::json::parse(read_file(json_path));
+  appfab::testing::expect_reader_errors({json_path, good, "appfab.lens", 1, "/setup/ior", "/fpts/rows/5/2"},
+                                        [](const std::string& path) { read_lens_json(path); });
+  nlohmann::json j = good;
+  j["setup"]["ior"] = 0.5;
+  appfab::testing::write_json(json_path, j);
+  EXPECT_EQ(
+      appfab::testing::error_of([&] { read_lens_json(json_path); }).rfind("'" + json_path + "': setup: ", 0),
+      0u);
   std::filesystem::remove_all(dir);
 }
 
@@ -121,10 +134,11 @@ TEST(Design, LensJsonWithoutSetupNamesTheField) {
   std::filesystem::create_directories(dir);
   const std::string path = (dir / "lens.json").string();
   for (const auto& [doc, says] : std::vector<std::pair<std::string, std::string>>{
-           {R"({"format": "appfab.lens", "version": 1})", "missing field 'setup'"},
-           {R"({"format": "appfab.lens", "version": 1, "setup": 5})", "field 'setup' must be an object"},
+           {R"({"format": "appfab.lens", "version": 1})", "setup: missing field"},
+           {R"({"format": "appfab.lens", "version": 1, "setup": 5})",
+            "setup: must be an object, got number 5"},
            {R"({"format": "appfab.lens", "version": 1, "setup": {"lens_mm": 100}})",
-            "missing field 'facets'"},
+            "setup.facets: missing field"},
        }) {
     write_file_atomic(path, doc);
     try {

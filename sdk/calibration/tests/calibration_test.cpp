@@ -11,6 +11,8 @@
 #include "appfab/io/atomic_file.h"
 
 #include "error_of.h"
+#include "json_reader_cases.h"
+#include "temp_dir.h"
 
 namespace appfab::calibration {
 namespace {
@@ -123,12 +125,15 @@ TEST(Calibration, FileRoundTripsAndRejectsEditsNaNAndOtherDevices) {
   auto j = to_json(cal);
   j["bands"][1]["gray_rate_dn_per_s"] = nullptr;  // what nlohmann writes for NaN
   write_file_atomic(path, j.dump());
-  EXPECT_NE(error_of([&] { read_calibration(path); }).find("bands[1].gray_rate_dn_per_s': null"),
+  EXPECT_NE(error_of([&] {
+              read_calibration(path);
+            }).find("bands[1].gray_rate_dn_per_s: must be a finite number, got null"),
             std::string::npos);
   j = to_json(cal);
   j["bands"][0]["target_reflectance"] = 0.6;
   write_file_atomic(path, j.dump());
-  EXPECT_NE(error_of([&] { read_calibration(path); }).find("field 'id'"), std::string::npos);
+  EXPECT_NE(error_of([&] { read_calibration(path); }).find("'" + path + "': id: does not match the content"),
+            std::string::npos);
   write_file_atomic(path, to_json(cal).dump().substr(0, 100));
   EXPECT_NE(error_of([&] { read_calibration(path); }).find("not valid JSON"), std::string::npos);
   std::filesystem::remove_all(dir);
@@ -188,6 +193,22 @@ TEST(FitRange, ShrinksToTheStraightPartOfLogRR) {
   EXPECT_NE(none.source.find("above the noise"), std::string::npos);
   o.override_mm = std::array<double, 2>{5.0, 2.0};
   EXPECT_THROW(find_fit_range(p, o), Error);
+}
+
+// The reader's messages name the file and the field (appfab/io/json_fields.h); a number out of its
+// range is named too.
+TEST(Calibration, ReaderNamesFileAndFieldOfAWrongFormatNewerVersionMissingFieldAndNaN) {
+  const DeviceGeometry g = camera::default_device_geometry();
+  std::vector<HdrImage> gray(5, reflectance_image(g, 1e5, 1, 0.5));
+  const Calibration cal = calibrate_gray_target(gray, g, std::vector<double>(5, 0.5), "SIM-0001");
+  const appfab::testing::TempDir dir("calibration_reader");
+  appfab::testing::expect_reader_errors({dir / "cal.json", to_json(cal), "appfab.calibration", 1,
+                                         "/device/serial", "/bands/2/patch_rate_dn_per_s/3"},
+                                        [](const std::string& p) { read_calibration(p); });
+  auto j = to_json(cal);
+  j["bands"][4]["target_reflectance"] = 1.5;
+  EXPECT_EQ(error_of([&] { calibration_from_json(j, "cal.json"); }),
+            "'cal.json': bands[4].target_reflectance: must be in (0, 1]");
 }
 
 // A complete calibration whose free "provenance" nests 100,000 deep: the reader used to build the

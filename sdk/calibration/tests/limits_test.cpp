@@ -5,6 +5,8 @@
 #include "appfab/core/error.h"
 #include "appfab/optics/mc.h"
 #include "error_of.h"
+#include "json_reader_cases.h"
+#include "temp_dir.h"
 
 namespace appfab::calibration {
 namespace {
@@ -32,6 +34,18 @@ TEST(VirtualSampleLimits, PhotonCountsAreWholeNumbersUpToTheMaximum) {
   EXPECT_EQ(virtual_sample_from_json(j, "S.json").mc_photons, 10000000000ULL);  // optics::kMaxMcPhotons
   j["mc_seed"] = -1;
   EXPECT_NE(error_of([&] { virtual_sample_from_json(j, "S.json"); }).find("mc_seed"), std::string::npos);
+}
+
+// The reader's messages name the file and the field (appfab/io/json_fields.h).
+TEST(VirtualSampleReader, NamesFileAndFieldOfAWrongFormatNewerVersionMissingFieldAndNaN) {
+  const appfab::testing::TempDir dir("virtual_sample_reader");
+  appfab::testing::expect_reader_errors({dir / "sample.json", sample_json(), "appfab.virtual_sample", 1,
+                                         "/bands/0/sigma_t_per_mm", "/bands/0/albedo"},
+                                        [](const std::string& p) { read_virtual_sample(p); });
+  auto j = sample_json();
+  j["bands"][0]["albedo"] = 1.5;
+  EXPECT_EQ(error_of([&] { virtual_sample_from_json(j, "S.json"); }),
+            "'S.json': bands[0].albedo: 1.5: must be in (0, 1)");
 }
 
 }  // namespace

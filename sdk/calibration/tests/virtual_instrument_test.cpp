@@ -202,7 +202,9 @@ TEST(VirtualInstrument, BadInputsGetClearErrors) {
   // NaN in a sample file.
   auto j = to_json(sample(0.99, 10.0));
   j["bands"][2]["albedo"] = nullptr;
-  EXPECT_NE(error_of([&] { virtual_sample_from_json(j, "S.json"); }).find("bands[2].albedo': null"),
+  EXPECT_NE(error_of([&] {
+              virtual_sample_from_json(j, "S.json");
+            }).find("'S.json': bands[2].albedo: must be a finite number"),
             std::string::npos);
   // A truncated EXR.
   const std::string m = dir.str() + "/M.json";

@@ -13,6 +13,8 @@
 #include "appfab/capture/runner.h"
 #include "appfab/core/error.h"
 #include "appfab/io/atomic_file.h"
+#include "error_of.h"
+#include "json_reader_cases.h"
 #include "temp_dir.h"
 
 namespace appfab::capture {
@@ -166,6 +168,41 @@ TEST(Session, LockHeldByALiveProcessRefusesASecondWriter) {
     EXPECT_EQ(e.code(), ErrorCode::kDevice);
   }
   EXPECT_THROW(Session::open(tmp / "nonexistent"), Error);
+}
+
+// The readers' messages name the file and the field (appfab/io/json_fields.h); the plan and the
+// geometry a session embeds are named by their path in session.json.
+TEST(CapturePlan, ReaderNamesFileAndFieldOfAWrongFormatNewerVersionMissingFieldAndNaN) {
+  const TempDir tmp("capture_plan_reader");
+  testing::expect_reader_errors({tmp / "plan.json", to_json(standard_plan(2, {1000, 4000}, {4000, 16000})),
+                                 "appfab.capture_plan", 1, "/steps/2/led/channel", "/steps/1/exposures_us/0"},
+                                [](const std::string& p) { read_plan(p); });
+  auto j = to_json(standard_plan(2, {1000, 4000}, {4000, 16000}));
+  j["steps"][0]["led"]["drive"] = 1.5;
+  EXPECT_EQ(testing::error_of([&] { plan_from_json(j, "p.json"); }),
+            "'p.json': steps[0].led.drive: must be in [0, 1]");
+}
+
+TEST(Session, ReaderNamesFileAndFieldOfAWrongFormatNewerVersionMissingFieldAndNaN) {
+  const TempDir tmp("session_reader");
+  Rig rig;
+  { Session s = Session::create(tmp / "s", rig.info()); }
+  const std::string manifest = tmp / "s/session.json";
+  const nlohmann::json good = nlohmann::json::parse(read_file(manifest));
+  const auto open = [](const std::string& p) { Session::open(fs::path(p).parent_path().string()); };
+  testing::expect_reader_errors(
+      {manifest, good, "appfab.session", 1, "/geometry/sensor/width_px", "/plan/steps/3/exposures_us/1"},
+      open);
+  auto j = good;
+  j["plan"]["format"] = "appfab.program";
+  testing::write_json(manifest, j);
+  EXPECT_EQ(testing::error_of([&] { open(manifest); }),
+            "'" + manifest + "': plan.format: 'appfab.program' is not 'appfab.capture_plan'");
+  j = good;
+  j["geometry"]["patches"][1]["reflectance"] = 0;
+  testing::write_json(manifest, j);
+  EXPECT_EQ(testing::error_of([&] { open(manifest); }),
+            "'" + manifest + "': geometry.patches[1].reflectance: must be in (0, 1]");
 }
 
 }  // namespace

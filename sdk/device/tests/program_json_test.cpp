@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include "appfab/core/error.h"
+#include "json_reader_cases.h"
+#include "temp_dir.h"
 
 namespace appfab::device {
 namespace {
@@ -80,15 +82,16 @@ TEST(ProgramJson, StructuralFaultsAreFormatErrors) {
     json value;
     const char* message;
   } cases[] = {
-      {"/format", "appfab.recipe", "format is \"appfab.recipe\", expected \"appfab.program\""},
-      {"/version", 2, "version 2 is not supported"},
-      {"/steps/0/channel", "one", "'steps[0].channel' must be an integer"},
-      {"/steps/0/level", -1, "'steps[0].level' = -1: must be >= 0"},
-      {"/steps/0/colour", "red", "unknown field 'steps[0].colour'"},
-      {"/steps/0/exposures_us", 5, "'steps[0].exposures_us' must be an array"},
+      {"/format", "appfab.recipe", "'p.json': format: 'appfab.recipe' is not 'appfab.program'"},
+      {"/version", 2, "'p.json': version: 2 is newer than this build reads (1); update appfab"},
+      {"/steps/0/channel", "one", "'p.json': steps[0].channel: must be an integer, got string \"one\""},
+      {"/steps/0/level", -1, "'p.json': steps[0].level: -1: must be in [0, 65535]"},
+      {"/steps/0/exposures_us/2", 1e10, "'p.json': steps[0].exposures_us[2]: must be an integer"},
+      {"/steps/0/colour", "red", "'p.json': steps[0].colour: unknown field"},
+      {"/steps/0/exposures_us", 5, "'p.json': steps[0].exposures_us: must be an array"},
       // A number where the trigger's name belongs (found by fuzz_program): a format error naming
       // the field, never the JSON library's own type error.
-      {"/steps/0/trigger", 2, "field 'steps[0].trigger' must be a string"},
+      {"/steps/0/trigger", 2, "'p.json': steps[0].trigger: must be a string, got number 2"},
   };
   for (const auto& c : cases) {
     json doc = example();
@@ -100,7 +103,17 @@ TEST(ProgramJson, StructuralFaultsAreFormatErrors) {
   }
   json no_id = example();
   no_id.erase("id");
-  EXPECT_NE(error_of(no_id).find("missing field 'id'"), std::string::npos);
+  EXPECT_EQ(error_of(no_id), "'p.json': id: missing field");
+}
+
+// The reader's messages name the file and the field (appfab/io/json_fields.h). A program holds
+// integers only: NaN (written as null) is not an integer.
+TEST(ProgramJson, ReaderNamesFileAndFieldOfAWrongFormatNewerVersionMissingFieldAndNaN) {
+  const appfab::testing::TempDir dir("program_reader");
+  appfab::testing::ReaderCase c{dir / "program.json", example(), "appfab.program", 1, "/steps/1/level", ""};
+  c.not_finite = "/steps/0/exposures_us/1";
+  c.nan_why = "must be an integer, got null";
+  appfab::testing::expect_reader_errors(c, [](const std::string& p) { load_program(p); });
 }
 
 TEST(ProgramJson, EdgeAndEventJsonKeys) {

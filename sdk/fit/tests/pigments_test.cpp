@@ -6,6 +6,9 @@
 #include <filesystem>
 
 #include "appfab/core/error.h"
+#include "error_of.h"
+#include "json_reader_cases.h"
+#include "temp_dir.h"
 
 namespace appfab::fit {
 namespace {
@@ -40,6 +43,21 @@ TEST(Pigments, JsonRoundTripAndValidation) {
   EXPECT_THROW(s.validate(), Error);
   EXPECT_THROW(table_a3_pigments().index("purple"), Error);
   std::filesystem::remove(path);
+}
+
+// The reader's messages name the file and the field (appfab/io/json_fields.h).
+TEST(Pigments, ReaderNamesFileAndFieldOfAWrongFormatNewerVersionMissingFieldAndNaN) {
+  nlohmann::json good;
+  to_json(good, table_a3_pigments());
+  const appfab::testing::TempDir dir("pigments_reader");
+  appfab::testing::expect_reader_errors({dir / "pigments.json", good, "appfab.pigments",
+                                         kPigmentsFormatVersion, "/sigma_a_per_mm", "/sigma_s_per_mm/2/1"},
+                                        [](const std::string& p) { read_pigments(p); });
+  nlohmann::json j = good;
+  j["sigma_a_per_mm"][4].push_back(1.0);
+  appfab::testing::write_json(dir / "pigments.json", j);
+  EXPECT_EQ(appfab::testing::error_of([&] { read_pigments(dir / "pigments.json"); }),
+            "'" + (dir / "pigments.json") + "': sigma_a_per_mm[4]: must be an array of 3 numbers, got 4");
 }
 
 }  // namespace

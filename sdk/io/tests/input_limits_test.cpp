@@ -107,22 +107,25 @@ TEST(CheckJsonFormat, NamesTheFieldAtFault) {
   const auto msg = [](const json& j) {
     return error_of([&] { check_json_format(j, "l.json", "appfab.lens", 1); });
   };
-  EXPECT_TRUE(has(msg(json::array()), "must be a JSON object, got array"));
-  EXPECT_TRUE(has(msg(json{{"version", 1}}), "missing field 'format'"));
-  EXPECT_TRUE(has(msg(json{{"format", 3}, {"version", 1}}), "format is 3, expected 'appfab.lens'"));
-  EXPECT_TRUE(has(msg(json{{"format", "appfab.lens"}}), "missing field 'version'"));
-  EXPECT_TRUE(has(msg(json{{"format", "appfab.lens"}, {"version", "1"}}), "'version' must be an integer"));
+  EXPECT_TRUE(has(msg(json::array()), "'l.json': document: must be an object, got array"));
+  EXPECT_TRUE(has(msg(json{{"version", 1}}), "'l.json': format: missing field"));
   EXPECT_TRUE(
-      has(msg(json{{"format", "appfab.lens"}, {"version", 2}}), "version 2 is newer than this build"));
-  EXPECT_TRUE(has(msg(json{{"format", "appfab.lens"}, {"version", 0}}), "version 0 is not a valid version"));
+      has(msg(json{{"format", 3}, {"version", 1}}), "'l.json': format: must be a string, got number 3"));
+  EXPECT_TRUE(has(msg(json{{"format", "appfab.lens"}}), "'l.json': version: missing field"));
+  EXPECT_TRUE(has(msg(json{{"format", "appfab.lens"}, {"version", "1"}}),
+                  "'l.json': version: must be an integer, got string \"1\""));
+  EXPECT_TRUE(has(msg(json{{"format", "appfab.lens"}, {"version", 2}}),
+                  "'l.json': version: 2 is newer than this build reads (1); update appfab"));
+  EXPECT_TRUE(has(msg(json{{"format", "appfab.lens"}, {"version", 0}}),
+                  "'l.json': version: 0 is not a valid version"));
 }
 
-TEST(JsonFields, TypedAccessNamesTheDottedField) {
+TEST(JsonFileAccessors, TypedAccessNamesTheDottedField) {
   const nlohmann::json j = {{"name", 42}, {"setup", {{"ior", 1.5}}}};
   EXPECT_TRUE(has(error_of([&] { json_string(j, "name", "m.json"); }),
-                  "'m.json': field 'name' must be a string, got number 42"));
+                  "'m.json': name: must be a string, got number 42"));
   EXPECT_TRUE(has(error_of([&] { json_member(j["setup"], "eta", "m.json", "setup"); }),
-                  "'m.json': missing field 'setup.eta'"));
+                  "'m.json': setup.eta: missing field"));
   EXPECT_EQ(json_string_or(j, "description", "none", "m.json"), "none");
 }
 

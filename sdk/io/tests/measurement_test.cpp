@@ -11,6 +11,8 @@
 #include "appfab/io/atomic_file.h"
 
 #include "error_of.h"
+#include "json_reader_cases.h"
+#include "temp_dir.h"
 
 namespace appfab {
 namespace {
@@ -239,6 +241,35 @@ TEST(Database, RejectsUnknownComponentsAndBadConcentrations) {
   db = sample_database();
   db.base = "silicone";
   EXPECT_NE(error_of([&] { db.validate(); }).find("base"), std::string::npos);
+}
+
+// The readers' messages name the file and the field (appfab/io/json_fields.h).
+TEST(Measurement, ReaderNamesFileAndFieldOfAWrongFormatNewerVersionMissingFieldAndNaN) {
+  const testing::TempDir dir("measurement_reader");
+  json good;
+  to_json(good, sample_measurement());
+  testing::expect_reader_errors({dir / "m.json", good, "appfab.measurement", kMeasurementFormatVersion,
+                                 "/bands/1/centre_nm", "/bands/2/profile/sigma/3"},
+                                [](const std::string& p) { read_measurement(p); });
+  json j = good;
+  j["bands"][0]["rho"] = 2.5;
+  write_file_atomic(dir / "m.json", j.dump());
+  EXPECT_EQ(error_of([&] { read_measurement(dir / "m.json"); }),
+            "'" + (dir / "m.json") + "': bands[0].rho: 2.5: must be in [0, 2)");
+}
+
+TEST(Database, ReaderNamesFileAndFieldOfAWrongFormatNewerVersionMissingFieldAndNaN) {
+  const testing::TempDir dir("database_reader");
+  json good;
+  to_json(good, sample_database());
+  testing::expect_reader_errors({dir / "db.json", good, "appfab.database", kDatabaseFormatVersion,
+                                 "/samples/1/concentrations", "/samples/0/measurement/bands/0/rho"},
+                                [](const std::string& p) { read_database(p); });
+  json j = good;
+  j["samples"][1]["concentrations"]["red"] = 1.5;
+  write_file_atomic(dir / "db.json", j.dump());
+  EXPECT_EQ(error_of([&] { read_database(dir / "db.json"); }),
+            "'" + (dir / "db.json") + "': samples[1].concentrations.red: 1.5: must be in [0, 1]");
 }
 
 }  // namespace

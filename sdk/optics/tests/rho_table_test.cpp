@@ -9,9 +9,14 @@
 #include <limits>
 
 #include "appfab/core/error.h"
+#include "appfab/core/paths.h"
 #include "appfab/io/atomic_file.h"
+#include "appfab/io/json_file.h"
 #include "appfab/optics/fresnel.h"
 #include "appfab/optics/rte_slab.h"
+#include "error_of.h"
+#include "json_reader_cases.h"
+#include "temp_dir.h"
 
 namespace appfab::optics {
 namespace {
@@ -132,6 +137,20 @@ TEST(RhoTable, BuildSaveLoadRoundTripAndFormatChecks) {
   std::filesystem::remove(path);
   spec.u_step = -1;
   EXPECT_THROW(RhoTable::build(spec), Error);
+}
+
+// The reader's messages name the file and the field (appfab/io/json_fields.h).
+TEST(RhoTable, ReaderNamesFileAndFieldOfAWrongFormatNewerVersionMissingFieldAndNaN) {
+  const nlohmann::json good = read_json_file(data_path("optics/rho_table_eta1.41.json"));
+  const appfab::testing::TempDir dir("rho_table_reader");
+  appfab::testing::expect_reader_errors(
+      {dir / "rho.json", good, "appfab.rho_table", 1, "/v_log10_optical_thickness/max", "/rho/3/4"},
+      [](const std::string& p) { RhoTable::load(p); });
+  nlohmann::json j = good;
+  j["rho"][2][1] = -0.5;
+  appfab::testing::write_json(dir / "rho.json", j);
+  EXPECT_EQ(appfab::testing::error_of([&] { RhoTable::load(dir / "rho.json"); }),
+            "'" + (dir / "rho.json") + "': rho[2][1]: -0.5: must be >= 0");
 }
 
 // The table a measurement of index eta gets (for_eta): shipped, interpolated between shipped indices,

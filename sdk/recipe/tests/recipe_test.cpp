@@ -7,6 +7,9 @@
 
 #include "appfab/core/error.h"
 #include "appfab/io/atomic_file.h"
+#include "error_of.h"
+#include "json_reader_cases.h"
+#include "temp_dir.h"
 
 namespace appfab::recipe {
 namespace {
@@ -40,6 +43,25 @@ TEST(Recipe, RoundTripsAndValidates) {
     EXPECT_NE(std::string(e.what()).find("version"), std::string::npos);
   }
   std::filesystem::remove(path);
+}
+
+// The reader's messages name the file and the field (appfab/io/json_fields.h).
+TEST(Recipe, ReaderNamesFileAndFieldOfAWrongFormatNewerVersionMissingFieldAndNaN) {
+  Recipe r;
+  r.name = "milk";
+  r.concentrations = {{"white", 0.0035}, {"yellow", 0.0002}};
+  r.thickness_mm = 10;
+  nlohmann::json good;
+  to_json(good, r);
+  const appfab::testing::TempDir dir("recipe_reader");
+  appfab::testing::expect_reader_errors({dir / "recipe.json", good, "appfab.recipe", kRecipeFormatVersion,
+                                         "/concentrations", "/concentrations/yellow"},
+                                        [](const std::string& p) { read_recipe(p); });
+  nlohmann::json j = good;
+  j["concentrations"]["white"] = 0.5;
+  appfab::testing::write_json(dir / "recipe.json", j);
+  EXPECT_EQ(appfab::testing::error_of([&] { read_recipe(dir / "recipe.json"); }),
+            "'" + (dir / "recipe.json") + "': concentrations.white: 0.5: must be in [0, 0.05]");
 }
 
 }  // namespace

@@ -38,6 +38,10 @@
 
 #include <nlohmann/json.hpp>
 
+namespace appfab {
+class JsonField;  // appfab/io/json_fields.h
+}
+
 namespace appfab::camera {
 
 struct Roi {
@@ -76,11 +80,15 @@ struct DeviceGeometry {
   double profile_r_mm(int x_px) const;          // distance from the fibre centre
   double fibre_centre_x_mm() const;             // in sample-plane mm from the image's left edge
   void validate(const std::string& where = "device geometry") const;  // Error(kFormat)
+  // The same, naming fields under `field_prefix` ("geometry." when embedded in a session).
+  void validate(const std::string& where, const std::string& field_prefix) const;
   std::string hash() const;
 };
 
 nlohmann::json to_json(const DeviceGeometry& g);
 DeviceGeometry device_geometry_from_json(const nlohmann::json& j, const std::string& where);
+// A geometry embedded in another document (a session's "geometry"), named by its field path.
+DeviceGeometry device_geometry_from_json(const JsonField& j);
 DeviceGeometry load_device_geometry(const std::string& path);
 // data/device/default.json (the reference bench).
 DeviceGeometry default_device_geometry();

@@ -5,22 +5,15 @@
 //     prime 1099511628211) as 16 lowercase hex digits: content ids of geometries, plans,
 //     calibrations and the integrity check of session frames (not cryptographic).
 //   utc_now_iso8601(): "YYYY-MM-DDTHH:MM:SSZ".
-//   format_error(where, field, why): throws Error(kFormat) "'<where>': field '<field>': <why>".
-//   json_number(j, key, where, prefix): the finite number j[key], else format_error naming
-//     prefix+key ("null (NaN?)" for JSON null, which is how NaN is written).
+//   The JSON field helpers the readers share live in appfab/io/json_fields.h.
 #pragma once
 
 #include <string>
 #include <string_view>
 
-#include <nlohmann/json.hpp>
-
 namespace appfab::camera {
 
 std::string fnv1a_hex(std::string_view bytes);
 std::string utc_now_iso8601();
-[[noreturn]] void format_error(const std::string& where, const std::string& field, const std::string& why);
-double json_number(const nlohmann::json& j, const char* key, const std::string& where,
-                   const std::string& prefix);
 
 }  // namespace appfab::camera

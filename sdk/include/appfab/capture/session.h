@@ -49,6 +49,8 @@ struct CapturePlan {
   double gain = 1.0;
   std::vector<CaptureStep> steps;
   void validate(const std::string& where = "capture plan") const;
+  // The same, naming fields under `field_prefix` ("plan." when embedded in a session).
+  void validate(const std::string& where, const std::string& field_prefix) const;
   std::string hash() const;  // FNV-1a of the canonical JSON, 16 hex digits
   std::size_t frame_count() const;
 };

@@ -10,6 +10,8 @@
 //     returns the version. Messages: "'F': format: missing field", "'F': format: 'appfab.x' is not
 //     'appfab.lens'", "'F': version: 2 is newer than this build reads (1); update appfab",
 //     "'F': version: 0 is not a valid version", "'F': version: must be an integer, got 1.5".
+//   check_header(field, format, newest_version): the same for a document embedded in another at
+//     field.path() (a session's "plan": "'F': plan.format: ...").
 //   JsonField: a value of the document together with its file name and its field path ("" for the
 //     document, "profile.fibres[2].row_px" inside it). The value and the file name are referred to,
 //     not copied: both must outlive the JsonField (temporaries are refused at compile time).
@@ -43,6 +45,9 @@ namespace appfab {
 int check_header(const nlohmann::json& doc, const std::string& file, std::string_view format,
                  int newest_version);
 
+class JsonField;
+int check_header(const JsonField& doc, std::string_view format, int newest_version);
+
 class JsonField {
  public:
   // The document `doc` read from `file` (field path "").
@@ -71,6 +76,7 @@ class JsonField {
   JsonField operator[](const std::string& key) const;
   JsonField operator[](const char* key) const { return (*this)[std::string(key)]; }
   JsonField operator[](std::size_t i) const;
+  JsonField operator[](int i) const { return (*this)[static_cast<std::size_t>(i < 0 ? -1 : i)]; }
 
   double number() const;
   std::int64_t integer(std::int64_t lo, std::int64_t hi) const;

@@ -9,12 +9,10 @@
 //   refused without recursion. Errors, all Error(kFormat) and naming `path`: an empty document,
 //   nesting deeper than the limit (with the byte offset), and nlohmann's syntax errors (line and
 //   column, without the library's "[json.exception...]" prefix).
-//   check_json_format(doc, path, format, newest_version): the document is an object whose "format"
-//   is `format` and whose integer "version" is in [1, newest_version]; Error(kFormat) naming the file
-//   and the field otherwise ("'L.json': version 3 is newer than this build reads (1)").
-//   json_member / json_string / json_string_or: checked access to the member `key` of `obj`, whose
-//   dotted location in the document is `where` ("" for the top level). Error(kFormat)
-//   "'P': missing field 'setup.ior'" or "'P': field 'name' must be a string, got number".
+//   check_json_format / json_member / json_string / json_string_or: the older names of check_header
+//   and JsonField's access (appfab/io/json_fields.h), with the same messages ("'P': setup.ior:
+//   missing field"); `where` is the dotted location of `obj` in the document ("" for the top
+//   level). New readers use json_fields.h.
 #pragma once
 
 #include <cstdint>
