@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "appfab/fit/pigments.h"
@@ -58,6 +59,25 @@ TEST(CliBadInput, ReaderErrorsNameTheFileAndExit1) {
     EXPECT_NE(r.err.find("appfab: error: "), std::string::npos) << c.name << ": " << r.err;
     EXPECT_NE(r.err.find("'" + file + "'"), std::string::npos) << c.name << ": " << r.err;
     EXPECT_NE(r.err.find(c.says), std::string::npos) << c.name << ": " << r.err;
+  }
+}
+
+// The virtual bench's concentrations file ({pigment: fraction}, no format header) names the file and
+// the pigment whose fraction is not a number (appfab/io/json_fields.h).
+TEST(CliBadInput, BenchConcentrationsNameTheFileAndThePigment) {
+  TempDir dir("appfab_cli_bench_concentrations");
+  const std::string pigments = dir / "pigments.json", conc = dir / "c.json";
+  fit::write_pigments(pigments, fit::table_a3_pigments());
+  for (const auto& [text, says] : std::vector<std::pair<std::string, std::string>>{
+           {R"({"white": 0.002, "red": null})", "red: must be a finite number, got null (NaN or infinity)"},
+           {R"({"white": "0.002"})", "white: must be a number, got string \"0.002\""},
+       }) {
+    std::ofstream(conc) << text;
+    const CommandResult r =
+        run_command({appfab(), "bench", "synth", "--pigments", pigments, "--concentrations", conc,
+                     "--thickness-mm", "30", "--photons", "2000", "--out", dir / "m.json"});
+    EXPECT_EQ(r.exit_code, 1) << r.err;
+    EXPECT_NE(r.err.find("appfab: error: '" + conc + "': " + says), std::string::npos) << r.err;
   }
 }
 
