@@ -1,6 +1,7 @@
 #include "appfab/calibration/virtual_instrument.h"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <limits>
 
@@ -73,10 +74,53 @@ void remove_virtual_session(const std::string& dir) {
 
 }  // namespace
 
+namespace {
+double interpolate(const std::vector<double>& x, const std::vector<double>& y, double at) {
+  if (at <= x.front()) return y.front();
+  if (at >= x.back()) return y.back();
+  const auto it = std::upper_bound(x.begin(), x.end(), at);
+  const std::size_t i = static_cast<std::size_t>(it - x.begin());
+  const double f = (at - x[i - 1]) / (x[i] - x[i - 1]);
+  return (1 - f) * y[i - 1] + f * y[i];
+}
+}  // namespace
+
+double VirtualSampleSpectrum::albedo_at(double l) const { return interpolate(wavelength_nm, albedo, l); }
+double VirtualSampleSpectrum::sigma_t_at(double l) const {
+  return interpolate(wavelength_nm, sigma_t_per_mm, l);
+}
+double VirtualSampleSpectrum::rho_at(double l) const {
+  return rho.empty() ? -1.0 : interpolate(wavelength_nm, rho, l);
+}
+
 void VirtualSample::validate(const std::string& where) const {
   if (!(eta > 1 && eta <= 3)) bad(where, "eta", nlohmann::json(eta).dump() + ": must be in (1, 3]");
   if (model != "qd" && model != "mc") bad(where, "model", "'" + model + "': expected \"qd\" or \"mc\"");
-  if (bands.empty()) bad(where, "bands", "no bands");
+  if (spectral()) {
+    if (!bands.empty()) bad(where, "bands", "a sample gives either \"bands\" or \"spectrum\", not both");
+    const auto& sp = spectrum;
+    const std::size_t n = sp.wavelength_nm.size();
+    if (n < 2) bad(where, "spectrum.wavelength_nm", "needs at least 2 wavelengths");
+    if (sp.albedo.size() != n || sp.sigma_t_per_mm.size() != n || (!sp.rho.empty() && sp.rho.size() != n))
+      bad(where, "spectrum", "every curve needs one value per wavelength (" + std::to_string(n) + ")");
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::string at = std::string(1, '[').append(std::to_string(i)).append("]");
+      if (!(sp.wavelength_nm[i] > 0 && std::isfinite(sp.wavelength_nm[i])))
+        bad(where, "spectrum.wavelength_nm" + at, "must be finite and > 0");
+      if (i > 0 && !(sp.wavelength_nm[i] > sp.wavelength_nm[i - 1]))
+        bad(where, "spectrum.wavelength_nm" + at,
+            nlohmann::json(sp.wavelength_nm[i]).dump() + " nm does not follow " +
+                nlohmann::json(sp.wavelength_nm[i - 1]).dump() + " nm (wavelengths must increase)");
+      if (!(sp.albedo[i] > 0 && sp.albedo[i] < 1))
+        bad(where, "spectrum.albedo" + at, nlohmann::json(sp.albedo[i]).dump() + ": must be in (0, 1)");
+      if (!(sp.sigma_t_per_mm[i] > 0 && std::isfinite(sp.sigma_t_per_mm[i])))
+        bad(where, "spectrum.sigma_t_per_mm" + at, "must be finite and > 0");
+      if (!sp.rho.empty() && !(sp.rho[i] >= 0 && sp.rho[i] < 2))
+        bad(where, "spectrum.rho" + at, "must be in [0, 2) (inside-to-inside, eq. 3.2)");
+    }
+  } else if (bands.empty()) {
+    bad(where, "bands", "no bands (and no \"spectrum\")");
+  }
   if (mc_photons < 1000 || mc_photons > optics::kMaxMcPhotons)
     bad(where, "mc_photons",
         std::to_string(mc_photons) + ": must be in [1000, 1e10] (the Monte Carlo limit)");
@@ -113,6 +157,49 @@ VirtualSample virtual_sample_from_json(const nlohmann::json& j, const std::strin
     s.mc_photons =
         count(j, "mc_photons", where, 1000, static_cast<double>(optics::kMaxMcPhotons), "[1000, 1e10]");
   if (j.contains("mc_seed")) s.mc_seed = count(j, "mc_seed", where, 0, 0x1p53, "[0, 2^53]");
+  if (j.contains("spectrum")) {
+    const auto& js = j["spectrum"];
+    if (!js.is_object()) bad(where, "spectrum", "not a JSON object");
+    auto curve = [&](const char* key, bool needed) {
+      std::vector<double> out;
+      if (!js.contains(key)) {
+        if (needed) bad(where, std::string("spectrum.") + key, "missing");
+        return out;
+      }
+      if (!js[key].is_array()) bad(where, std::string("spectrum.") + key, "not an array");
+      for (std::size_t i = 0; i < js[key].size(); ++i) {
+        const auto& v = js[key][i];
+        const std::string name = std::string("spectrum.") + key + "[" + std::to_string(i) + "]";
+        if (!v.is_number()) bad(where, name, v.is_null() ? "null (NaN?)" : "not a number");
+        out.push_back(v.get<double>());
+      }
+      return out;
+    };
+    s.spectrum.wavelength_nm = curve("wavelength_nm", true);
+    const bool coefficients = js.contains("sigma_a_per_mm") || js.contains("sigma_s_per_mm");
+    if (coefficients) {
+      if (js.contains("albedo") || js.contains("sigma_t_per_mm"))
+        bad(where, "spectrum", "give albedo + sigma_t_per_mm or sigma_a_per_mm + sigma_s_per_mm, not both");
+      const auto sa = curve("sigma_a_per_mm", true), ss = curve("sigma_s_per_mm", true);
+      if (sa.size() != ss.size()) bad(where, "spectrum.sigma_s_per_mm", "needs one value per sigma_a_per_mm");
+      for (std::size_t i = 0; i < sa.size(); ++i) {
+        const std::string at = std::string(1, '[').append(std::to_string(i)).append("]");
+        if (!(sa[i] >= 0 && std::isfinite(sa[i])))
+          bad(where, "spectrum.sigma_a_per_mm" + at, "must be finite and >= 0");
+        if (!(ss[i] > 0 && std::isfinite(ss[i])))
+          bad(where, "spectrum.sigma_s_per_mm" + at, "must be finite and > 0");
+        s.spectrum.sigma_t_per_mm.push_back(sa[i] + ss[i]);    // reduced σt' = σs' + σa
+        s.spectrum.albedo.push_back(ss[i] / (sa[i] + ss[i]));  // α' = σs'/σt'
+      }
+    } else {
+      s.spectrum.albedo = curve("albedo", true);
+      s.spectrum.sigma_t_per_mm = curve("sigma_t_per_mm", true);
+    }
+    s.spectrum.rho = curve("rho", false);
+    if (j.contains("bands")) bad(where, "bands", "a sample gives either \"bands\" or \"spectrum\", not both");
+    s.validate(where);
+    return s;
+  }
   if (!j.contains("bands") || !j["bands"].is_array()) bad(where, "bands", "missing or not an array");
   for (std::size_t b = 0; b < j["bands"].size(); ++b) {
     const auto& jb = j["bands"][b];
@@ -135,6 +222,20 @@ nlohmann::json to_json(const VirtualSample& s) {
         {"centre_nm", b.centre_nm}, {"albedo", b.albedo}, {"sigma_t_per_mm", b.sigma_t_per_mm}};
     if (b.rho >= 0) jb["rho"] = b.rho;
     bands.push_back(jb);
+  }
+  if (s.spectral()) {
+    nlohmann::json sp = {{"wavelength_nm", s.spectrum.wavelength_nm},
+                         {"albedo", s.spectrum.albedo},
+                         {"sigma_t_per_mm", s.spectrum.sigma_t_per_mm}};
+    if (!s.spectrum.rho.empty()) sp["rho"] = s.spectrum.rho;
+    return {{"format", "appfab.virtual_sample"},
+            {"version", 1},
+            {"name", s.name},
+            {"eta", s.eta},
+            {"model", s.model},
+            {"mc_photons", s.mc_photons},
+            {"mc_seed", s.mc_seed},
+            {"spectrum", sp}};
   }
   return {{"format", "appfab.virtual_sample"},
           {"version", 1},
@@ -168,34 +269,35 @@ camera::VirtualScene make_virtual_scene(const VirtualSample& sample, const camer
                                         double thickness_mm, std::vector<double>* rendered_rho) {
   sample.validate();
   require(thickness_mm > 0, "thickness_mm", thickness_mm, "must be > 0 (inf for semi-infinite)");
-  const int nb = static_cast<int>(sample.bands.size());
   const double ft = fresnel_product(sample.eta, g.illumination_deg);
   camera::VirtualScene scene;
   scene.name = sample.name;
   if (rendered_rho) rendered_rho->clear();
-  for (int b = 0; b < nb; ++b) {
-    const auto& vb = sample.bands[b];
-    double rho = vb.rho;
+
+  // One wavelength: the profile table (r, R) and ρ of a homogeneous sample.
+  struct Rendered {
+    std::vector<double> r, v;
+    double rho = 0;
+  };
+  auto render = [&](double albedo, double sigma_t_per_mm, double rho, std::uint64_t mc_seed) {
+    Rendered out;
     if (sample.model == "qd") {
       // ρ from the optics ρ table for the sample's index (eq. 3.2, the convention the fitter uses), at σ_t·d.
-      if (rho < 0)
-        rho = optics::RhoTable::for_eta(sample.eta).rho(vb.albedo, vb.sigma_t_per_mm * thickness_mm);
+      if (rho < 0) rho = optics::RhoTable::for_eta(sample.eta).rho(albedo, sigma_t_per_mm * thickness_mm);
       // The profile under the fibre's uniformly lit disk (as "mc" and the instrument), tabulated every
       // 0.01 mm over the image (log-linear in between: < 1e-5 relative beyond 0.9 mm).
       const double r_max =
           std::hypot(g.width_px, g.height_px) * g.pixel_pitch_mm + g.first_visible_offset_mm + 2;
-      std::vector<double> r;
-      for (double x = 0; x <= r_max; x += 0.01) r.push_back(x);
-      std::vector<double> v = optics::qd_disk_profile(vb.albedo, vb.sigma_t_per_mm, sample.eta, thickness_mm,
-                                                      g.fibre_diameter_mm / 2, r);
-      for (double& x : v) x = std::max(0.0, x);
-      scene.profile.push_back(BinnedProfile{std::move(r), std::move(v)});
+      for (double x = 0; x <= r_max; x += 0.01) out.r.push_back(x);
+      out.v = optics::qd_disk_profile(albedo, sigma_t_per_mm, sample.eta, thickness_mm,
+                                      g.fibre_diameter_mm / 2, out.r);
+      for (double& x : out.v) x = std::max(0.0, x);
     } else {
       optics::McSlab slab;
-      slab.layers.push_back({vb.albedo, vb.sigma_t_per_mm, 0.0, sample.eta, thickness_mm});
+      slab.layers.push_back({albedo, sigma_t_per_mm, 0.0, sample.eta, thickness_mm});
       optics::McOptions mo;
       mo.photons = sample.mc_photons;
-      mo.seed = sample.mc_seed + static_cast<std::uint64_t>(b);
+      mo.seed = mc_seed;
       mo.r_max_mm = g.profile_r_mm(g.profile_x_end_px) + 1;
       // 0.2 mm annuli: few enough that each holds many photons, fine enough for log-linear
       // interpolation (< 1 % at r = 1 mm, < 0.1 % beyond 3 mm for e^{-mu r}/r profiles).
@@ -204,7 +306,8 @@ camera::VirtualScene make_virtual_scene(const VirtualSample& sample, const camer
       disk.kind = optics::McSource::kDisk;
       disk.disk_radius_mm = g.fibre_diameter_mm / 2;
       const optics::McResult mr = optics::run_mc(slab, disk, mo);
-      scene.profile.push_back(BinnedProfile{mr.r_mm, mr.R_per_mm2});
+      out.r = mr.r_mm;
+      out.v = mr.R_per_mm2;
       if (rho < 0) {
         optics::McSource inside;
         inside.kind = optics::McSource::kInside;
@@ -213,8 +316,56 @@ camera::VirtualScene make_virtual_scene(const VirtualSample& sample, const camer
             optics::run_mc(slab, inside, mo).diffuse_reflectance / optics::rho_exit_normalization(sample.eta);
       }
     }
-    scene.observed_reflectance.push_back(ft * rho);  // eq. 3.4
-    if (rendered_rho) rendered_rho->push_back(rho);
+    out.rho = rho;
+    return out;
+  };
+
+  if (!sample.spectral()) {
+    for (std::size_t b = 0; b < sample.bands.size(); ++b) {
+      const auto& vb = sample.bands[b];
+      Rendered one =
+          render(vb.albedo, vb.sigma_t_per_mm, vb.rho, sample.mc_seed + static_cast<std::uint64_t>(b));
+      scene.profile.push_back(BinnedProfile{std::move(one.r), std::move(one.v)});
+      scene.observed_reflectance.push_back(ft * one.rho);  // eq. 3.4
+      if (rendered_rho) rendered_rho->push_back(one.rho);
+    }
+    return scene;
+  }
+
+  // A spectral sample: each band is the LED-weighted mean of the monochromatic renderings
+  // (a monochrome camera integrates S_b(λ)·X(λ) over λ; camera/led_spectrum.h).
+  const auto& sp = sample.spectrum;
+  if (g.leds.empty()) {
+    throw Error(ErrorCode::kInvalidArgument, "virtual sample '" + sample.name +
+                                                 "' is spectral, but device geometry '" + g.name +
+                                                 "' has no LED spectra (field 'leds')");
+  }
+  for (int b = 0; b < g.band_count(); ++b) {
+    const camera::LedSpectrum& led = g.leds[static_cast<std::size_t>(b)];
+    const auto [lo, hi] = led.support_nm();
+    if (lo < sp.wavelength_nm.front() || hi > sp.wavelength_nm.back()) {
+      char msg[300];
+      std::snprintf(msg, sizeof msg,
+                    "virtual sample '%s': its spectrum (%g..%g nm) does not cover band %d's LED (%g..%g nm)",
+                    sample.name.c_str(), sp.wavelength_nm.front(), sp.wavelength_nm.back(), b, lo, hi);
+      throw Error(ErrorCode::kInvalidArgument, msg);
+    }
+    const camera::BandQuadrature q = camera::band_quadrature(led, sp.wavelength_nm);
+    Rendered sum;
+    for (std::size_t j = 0; j < q.nodes_nm.size(); ++j) {
+      const double l = q.nodes_nm[j], w = q.weights[j];
+      const Rendered one = render(sp.albedo_at(l), sp.sigma_t_at(l), sp.rho_at(l),
+                                  sample.mc_seed + 1000 * static_cast<std::uint64_t>(b) + j);
+      if (j == 0) {
+        sum.r = one.r;
+        sum.v.assign(one.v.size(), 0.0);
+      }
+      for (std::size_t i = 0; i < one.v.size(); ++i) sum.v[i] += w * one.v[i];
+      sum.rho += w * one.rho;
+    }
+    scene.profile.push_back(BinnedProfile{std::move(sum.r), std::move(sum.v)});
+    scene.observed_reflectance.push_back(ft * sum.rho);  // eq. 3.4, band-weighted
+    if (rendered_rho) rendered_rho->push_back(sum.rho);
   }
   return scene;
 }
@@ -224,12 +375,12 @@ VirtualRunResult run_virtual_instrument(const VirtualSample& sample, const Virtu
   o.validate();
   const auto& g = o.geometry;
   const int nb = g.band_count();
-  if (static_cast<int>(sample.bands.size()) != nb) {
+  if (!sample.spectral() && static_cast<int>(sample.bands.size()) != nb) {
     throw Error(ErrorCode::kInvalidArgument, "virtual sample '" + sample.name + "' has " +
                                                  std::to_string(sample.bands.size()) + " bands, the device " +
                                                  std::to_string(nb));
   }
-  for (int b = 0; b < nb; ++b) {
+  for (int b = 0; b < nb && !sample.spectral(); ++b) {
     if (std::abs(sample.bands[b].centre_nm - g.band_centres_nm[b]) > 0.5) {
       throw Error(ErrorCode::kInvalidArgument, "virtual sample band " + std::to_string(b) + " is at " +
                                                    std::to_string(sample.bands[b].centre_nm) +

@@ -1,5 +1,5 @@
 appfab_add_library(camera
-  SOURCES camera.cpp device_geometry.cpp records.cpp virtual_camera.cpp v4l2_camera.cpp
+  SOURCES camera.cpp device_geometry.cpp led_spectrum.cpp records.cpp virtual_camera.cpp v4l2_camera.cpp
   PUBLIC_LIBS appfab::core appfab::io nlohmann_json::nlohmann_json)
 
 appfab_add_test(camera_tests

@@ -128,9 +128,80 @@ void DeviceGeometry::validate(const std::string& where) const {
     }
     if (n != 1) bad(where, "profile.fibres", "band " + std::to_string(b) + " needs exactly one fibre");
   }
+  if (!leds.empty() && static_cast<int>(leds.size()) != band_count()) {
+    bad(where, "leds",
+        std::to_string(leds.size()) + " LED spectra for " + std::to_string(band_count()) + " bands");
+  }
+  for (std::size_t b = 0; b < leds.size(); ++b) {
+    const std::string pre = "leds[" + std::to_string(b) + "].";
+    leds[b].validate(where, pre);
+    const double c = leds[b].centroid_nm();
+    if (!(std::abs(c - band_centres_nm[b]) <= kMaxLedCentroidOffsetNm)) {
+      char msg[200];
+      std::snprintf(msg, sizeof msg,
+                    "the LED's centroid %.1f nm is %.1f nm from band %zu's centre %g nm (limit %g nm)", c,
+                    std::abs(c - band_centres_nm[b]), b, band_centres_nm[b], kMaxLedCentroidOffsetNm);
+      bad(where, "leds[" + std::to_string(b) + "]", msg);
+    }
+  }
 }
 
-nlohmann::json to_json(const DeviceGeometry& g) {
+BandResponse band_response(const DeviceGeometry& g, const std::vector<double>& grid) {
+  if (g.leds.empty())
+    throw Error(ErrorCode::kInvalidArgument,
+                "device geometry '" + g.name + "' has no LED spectra (field 'leds'): no band response");
+  if (grid.size() < 2)
+    throw Error(ErrorCode::kInvalidArgument, "band response: needs at least 2 wavelengths");
+  for (std::size_t j = 0; j < grid.size(); ++j) {
+    if (!std::isfinite(grid[j]) || (j > 0 && !(grid[j] > grid[j - 1])))
+      throw Error(ErrorCode::kInvalidArgument, "band response: wavelengths_nm[" + std::to_string(j) +
+                                                   "] = " + nlohmann::json(grid[j]).dump() +
+                                                   " is not finite or does not increase");
+  }
+  BandResponse h;
+  h.wavelengths_nm = grid;
+  for (int b = 0; b < g.band_count(); ++b) {
+    const LedSpectrum& led = g.leds[static_cast<std::size_t>(b)];
+    const auto [lo, hi] = led.support_nm();
+    // Power inside the grid's range, on the LED's own fine quadrature.
+    const BandQuadrature q = band_quadrature(led);
+    double inside = 0;
+    for (std::size_t i = 0; i < q.nodes_nm.size(); ++i)
+      if (q.nodes_nm[i] >= grid.front() && q.nodes_nm[i] <= grid.back()) inside += q.weights[i];
+    const std::string who =
+        "band " + std::to_string(b) + " (" + nlohmann::json(g.band_centres_nm[b]).dump() + " nm)";
+    if (inside < 0.999) {
+      char msg[240];
+      std::snprintf(msg, sizeof msg,
+                    "band response: %.2f %% of %s's LED power lies outside the grid %g..%g nm",
+                    100 * (1 - inside), who.c_str(), grid.front(), grid.back());
+      throw Error(ErrorCode::kInvalidArgument, msg);
+    }
+    std::vector<double> w(grid.size(), 0.0);
+    double sum = 0;
+    for (std::size_t j = 0; j + 1 < grid.size(); ++j) {
+      const bool overlaps = grid[j + 1] > lo && grid[j] < hi;
+      if (overlaps && grid[j + 1] - grid[j] > led.fwhm_estimate_nm() / 2) {
+        char msg[240];
+        std::snprintf(msg, sizeof msg,
+                      "band response: the grid step %g nm at %g nm is coarser than half the FWHM "
+                      "(%g nm) of %s's LED",
+                      grid[j + 1] - grid[j], grid[j], led.fwhm_estimate_nm(), who.c_str());
+        throw Error(ErrorCode::kInvalidArgument, msg);
+      }
+      const double half = (grid[j + 1] - grid[j]) / 2;
+      w[j] += half * led.relative_power_at(grid[j]);
+      w[j + 1] += half * led.relative_power_at(grid[j + 1]);
+    }
+    for (double v : w) sum += v;
+    for (double& v : w) v /= sum;
+    h.weights.push_back(std::move(w));
+  }
+  return h;
+}
+
+namespace {
+nlohmann::json layout_json(const DeviceGeometry& g) {
   nlohmann::json patches = nlohmann::json::array();
   for (const auto& p : g.patches)
     patches.push_back({{"name", p.name}, {"roi", roi_json(p.roi)}, {"reflectance", p.reflectance}});
@@ -157,6 +228,21 @@ nlohmann::json to_json(const DeviceGeometry& g) {
             {"x_end_px", g.profile_x_end_px},
             {"fibres", fibres},
             {"power_ratio_mm2", g.power_ratio_mm2}}}};
+}
+}  // namespace
+
+nlohmann::json to_json(const DeviceGeometry& g) {
+  nlohmann::json j = layout_json(g);
+  if (!g.leds.empty()) {
+    nlohmann::json leds = nlohmann::json::array();
+    for (std::size_t b = 0; b < g.leds.size(); ++b) {
+      nlohmann::json l = {{"band", b}};
+      l.update(to_json(g.leds[b]));
+      leds.push_back(l);
+    }
+    j["leds"] = leds;
+  }
+  return j;
 }
 
 DeviceGeometry device_geometry_from_json(const nlohmann::json& j, const std::string& where) {
@@ -216,6 +302,20 @@ DeviceGeometry device_geometry_from_json(const nlohmann::json& j, const std::str
     if (!v.is_number()) bad(where, "profile.power_ratio_mm2", "not a number");
     g.power_ratio_mm2.push_back(v.get<double>());
   }
+  if (j.contains("leds")) {  // optional: files before LED spectra have none
+    const auto& leds = j["leds"];
+    if (!leds.is_array()) bad(where, "leds", "not an array");
+    for (std::size_t b = 0; b < leds.size(); ++b) {
+      const std::string pre = "leds[" + std::to_string(b) + "].";
+      if (leds[b].is_object() && leds[b].contains("band") &&
+          !(leds[b]["band"].is_number_integer() &&
+            leds[b]["band"].get<std::int64_t>() == static_cast<std::int64_t>(b)))
+        bad(where, pre + "band",
+            leds[b]["band"].dump() + ": the LEDs are listed in band order (expected " + std::to_string(b) +
+                ")");
+      g.leds.push_back(led_spectrum_from_json(leds[b], where, pre));
+    }
+  }
   g.validate(where);
   return g;
 }
@@ -227,6 +327,7 @@ DeviceGeometry load_device_geometry(const std::string& path) {
 
 DeviceGeometry default_device_geometry() { return load_device_geometry(data_path("device/default.json")); }
 
-std::string DeviceGeometry::hash() const { return fnv1a_hex(to_json(*this).dump()); }
+// Over the layout only (the JSON of files without LED spectra, unchanged): see the header.
+std::string DeviceGeometry::hash() const { return fnv1a_hex(layout_json(*this).dump()); }
 
 }  // namespace appfab::camera

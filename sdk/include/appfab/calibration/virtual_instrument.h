@@ -12,6 +12,18 @@
 //           annuli, log-linear interpolation), ρ from
 //           a kInside run normalised as the ρ table is (R_esc / (1 − 2C1(1/η)), optics/rho_table.h)
 //           unless "rho" is given.
+//   A spectral virtual sample gives, instead of "bands", a "spectrum": strictly increasing
+//   wavelength_nm (> 0) with, at each, albedo in (0, 1) and sigma_t_per_mm > 0 (or, instead of
+//   those two, sigma_a_per_mm >= 0 and reduced sigma_s_per_mm > 0, with albedo = σs'/(σs'+σa) and
+//   σt' = σs'+σa), and optionally rho in [0, 2) (a reflectance spectrum replacing the model's ρ);
+//   linear between the points. Each band b is then rendered as a real instrument with the
+//   geometry's LEDs would see it: the observed reflectance and the profile are the means of the
+//   monochromatic ones weighted by LED b's spectrum, Σ_j w_bj X(λ_j) (camera/led_spectrum.h
+//   band_quadrature, the sample's knots included), so a spectrally flat sample renders exactly as
+//   the per-band sample with the same numbers, and a steep edge inside a band gives the LED-
+//   weighted value, not the centre wavelength's. The spectrum must cover each LED's support
+//   (Error(kInvalidArgument) naming the band and both ranges) and the geometry must have LED
+//   spectra. ("mc": one Monte Carlo run per node, seeds mc_seed + 1000·b + j.)
 //   run_virtual_instrument performs, in options.work_dir, a gray-target calibration run (target
 //   reflectance options.gray_reflectance; program id 1: one reflectance step per band) and a sample
 //   run (program id 2: the standard plan's reflectance and profile steps), each with its own LED
@@ -42,13 +54,24 @@ struct VirtualSampleBand {
   double rho = -1;  // < 0: from the model
 };
 
+struct VirtualSampleSpectrum {
+  std::vector<double> wavelength_nm, albedo, sigma_t_per_mm;
+  std::vector<double> rho;  // empty: from the model
+  // Linear interpolation at lambda_nm (inside [front, back]).
+  double albedo_at(double lambda_nm) const;
+  double sigma_t_at(double lambda_nm) const;
+  double rho_at(double lambda_nm) const;  // < 0 when rho is empty
+};
+
 struct VirtualSample {
   std::string name = "virtual sample";
   double eta = 1.41;
   std::string model = "qd";  // "qd" | "mc"
   std::uint64_t mc_photons = 200000;
   std::uint64_t mc_seed = 1;
-  std::vector<VirtualSampleBand> bands;
+  std::vector<VirtualSampleBand> bands;  // per-band sample (empty when spectral)
+  VirtualSampleSpectrum spectrum;        // spectral sample (empty wavelength_nm when per band)
+  bool spectral() const { return !spectrum.wavelength_nm.empty(); }
   void validate(const std::string& where = "virtual sample") const;
 };
 
@@ -57,7 +80,8 @@ nlohmann::json to_json(const VirtualSample& s);
 VirtualSample read_virtual_sample(const std::string& path);
 
 // The scene the virtual camera renders for `sample` at `thickness_mm` (observed reflectance
-// F_t(0°)F_t(45°)ρ, eq. 3.4, and the model's R(r)); rendered_rho receives ρ per band.
+// F_t(0°)F_t(45°)ρ, eq. 3.4, and the model's R(r)); rendered_rho receives ρ per band (for a
+// spectral sample, the LED-weighted ρ of each of the geometry's bands).
 camera::VirtualScene make_virtual_scene(const VirtualSample& sample, const camera::DeviceGeometry& geometry,
                                         double thickness_mm, std::vector<double>* rendered_rho = nullptr);
 

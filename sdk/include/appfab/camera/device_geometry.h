@@ -26,8 +26,20 @@
 //     fitting range, so the factor cancels exactly. The shipped value 1 is therefore assumed, not
 //     calibrated (no gray-target quantity determines it: the gray target is measured at 45° only);
 //     only a user reading R̄_d in absolute 1/mm² needs the measured value.
+//   - leds (optional, one per band; absent in older files): each band's LED spectrum
+//     (camera/led_spectrum.h), so a band is a spectrum and not only a centre wavelength. Its
+//     centroid must lie within kMaxLedCentroidOffsetNm of the band's centre (a centre far from
+//     its LED is a mislabelled band: Error(kFormat) naming leds[b], both wavelengths and the limit).
+//   band_response(g, wavelengths_nm): the band response matrix H over a wavelength grid (strictly
+//     increasing, nm): weights[b][j] ≥ 0 with Σ_j weights[b][j] = 1, so that for a reflectance
+//     spectrum x sampled on the grid, Σ_j weights[b][j]·x(λ_j) is what band b measures (trapezoid
+//     rule of S_b(λ)x(λ), the camera flat). Error(kInvalidArgument) when the geometry has no LED
+//     spectra, the grid is not increasing, it leaves more than 0.1 % of an LED's power outside,
+//     or its step inside an LED's support is coarser than half that LED's FWHM (naming the band).
 //   hash() is a stable 64-bit FNV-1a hash (16 hex digits) of the canonical JSON, stored in
-//   calibration and measurement files so a calibration from another device is refused.
+//   calibration and measurement files so a calibration from another device is refused. The LED
+//   spectra are not part of it: the calibration (eq. 3.5) divides by a spectrally flat gray
+//   target, so it stays valid when a device file gains or refines its spectra.
 //   Errors: Error(kFormat) naming the file and field for missing/ill-typed fields, ROIs outside
 //   the sensor, a band count mismatch; Error(kIo) when unreadable.
 #pragma once
@@ -38,7 +50,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "appfab/camera/led_spectrum.h"
+
 namespace appfab::camera {
+
+// A band centre may lie this far from its LED's centroid: datasheet peaks have ±2–5 nm bin
+// tolerances and asymmetric spectra move the centroid a few nm more; the bands are 50 nm apart.
+inline constexpr double kMaxLedCentroidOffsetNm = 10.0;
 
 struct Roi {
   int x = 0, y = 0, width = 0, height = 0;
@@ -70,6 +88,7 @@ struct DeviceGeometry {
   int profile_x_start_px = 0, profile_x_end_px = 0;
   std::vector<Fibre> fibres;            // one per band
   std::vector<double> power_ratio_mm2;  // one per band
+  std::vector<LedSpectrum> leds;        // one per band, or empty (no spectra known)
 
   int band_count() const { return static_cast<int>(band_centres_nm.size()); }
   const Fibre& fibre_for_band(int band) const;  // Error(kNotFound)
@@ -78,6 +97,12 @@ struct DeviceGeometry {
   void validate(const std::string& where = "device geometry") const;  // Error(kFormat)
   std::string hash() const;
 };
+
+struct BandResponse {
+  std::vector<double> wavelengths_nm;
+  std::vector<std::vector<double>> weights;  // [band][wavelength], each row sums to 1
+};
+BandResponse band_response(const DeviceGeometry& g, const std::vector<double>& wavelengths_nm);
 
 nlohmann::json to_json(const DeviceGeometry& g);
 DeviceGeometry device_geometry_from_json(const nlohmann::json& j, const std::string& where);
