@@ -11,5 +11,5 @@ endif()
 
 # Limits of a virtual sample's numbers.
 if(TARGET calibration_tests)
-  target_sources(calibration_tests PRIVATE tests/limits_test.cpp)
+  target_sources(calibration_tests PRIVATE tests/limits_test.cpp tests/spectral_sample_test.cpp)
 endif()

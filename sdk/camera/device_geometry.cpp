@@ -168,8 +168,10 @@ BandResponse band_response(const DeviceGeometry& g, const std::vector<double>& g
     double inside = 0;
     for (std::size_t i = 0; i < q.nodes_nm.size(); ++i)
       if (q.nodes_nm[i] >= grid.front() && q.nodes_nm[i] <= grid.back()) inside += q.weights[i];
-    const std::string who =
-        "band " + std::to_string(b) + " (" + nlohmann::json(g.band_centres_nm[b]).dump() + " nm)";
+    char who_buf[64];
+    std::snprintf(who_buf, sizeof who_buf, "band %d (%g nm)", b,
+                  g.band_centres_nm[static_cast<std::size_t>(b)]);
+    const std::string who = who_buf;
     if (inside < 0.999) {
       char msg[240];
       std::snprintf(msg, sizeof msg,

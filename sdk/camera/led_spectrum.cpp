@@ -12,15 +12,24 @@ namespace {
 constexpr double kFourLn2 = 2.772588722239781;  // 4 ln 2: exp(−4 ln 2 x²/FWHM²) is ½ at x = FWHM/2
 constexpr double kGaussianSupportFwhm = 2.0;    // ± 2 FWHM: S = 2^-16 of its peak there
 
-// ∫ S and ∫ λ S on a fine grid (1/20 of the table step or FWHM/200) over the support.
+// ∫ S and ∫ λ S: exact per segment for a table (S linear between its points), composite Simpson
+// on 400 panels over ± 2 FWHM for a Gaussian.
 std::pair<double, double> moments(const LedSpectrum& s) {
-  const auto [lo, hi] = s.support_nm();
-  const double step = std::max(1e-3, s.fwhm_estimate_nm() / 200);
-  const int n = std::max(2, static_cast<int>(std::ceil((hi - lo) / step)) + 1);
   double m0 = 0, m1 = 0;
-  for (int i = 0; i < n; ++i) {
-    const double l = lo + (hi - lo) * i / (n - 1);
-    const double w = (i == 0 || i == n - 1) ? 0.5 : 1.0;
+  if (s.model == "table") {
+    for (std::size_t i = 0; i + 1 < s.wavelength_nm.size(); ++i) {
+      const double x0 = s.wavelength_nm[i], x1 = s.wavelength_nm[i + 1], h = x1 - x0;
+      const double s0 = s.relative_power[i], s1 = s.relative_power[i + 1];
+      m0 += h * (s0 + s1) / 2;
+      m1 += h * (s0 * (2 * x0 + x1) + s1 * (x0 + 2 * x1)) / 6;
+    }
+    return {m0, m1};
+  }
+  const auto [lo, hi] = s.support_nm();
+  const int n = 400;
+  for (int i = 0; i <= n; ++i) {
+    const double l = lo + (hi - lo) * i / n;
+    const double w = (i == 0 || i == n) ? 1.0 : (i % 2 ? 4.0 : 2.0);
     const double v = s.relative_power_at(l);
     m0 += w * v;
     m1 += w * v * l;
@@ -111,23 +120,31 @@ void LedSpectrum::validate(const std::string& where, const std::string& prefix) 
 BandQuadrature band_quadrature(const LedSpectrum& led, const std::vector<double>& knots_nm) {
   const auto [lo, hi] = led.support_nm();
   const double step = led.model == "gaussian" ? led.fwhm_nm / 10 : std::min(1.0, led.fwhm_estimate_nm() / 10);
-  const int n = std::max(2, static_cast<int>(std::ceil((hi - lo) / step)) + 1);
-  std::vector<double> x;
-  x.reserve(static_cast<std::size_t>(n) + knots_nm.size());
-  for (int i = 0; i < n; ++i) x.push_back(lo + (hi - lo) * i / (n - 1));
+  // Breakpoints: the support's ends, the knots inside it and a table's own points; composite
+  // Simpson on each piece (S·f is smooth between breakpoints when f is linear there).
+  std::vector<double> cuts = {lo, hi};
   for (double k : knots_nm)
-    if (k > lo && k < hi) x.push_back(k);
+    if (k > lo && k < hi) cuts.push_back(k);
   if (led.model == "table")
-    for (double k : led.wavelength_nm) x.push_back(k);
-  std::sort(x.begin(), x.end());
-  x.erase(std::unique(x.begin(), x.end()), x.end());
-  BandQuadrature q;
-  std::vector<double> w(x.size(), 0.0);
-  for (std::size_t i = 0; i + 1 < x.size(); ++i) {  // trapezoid of S(λ) f(λ)
-    const double h = (x[i + 1] - x[i]) / 2;
-    w[i] += h;
-    w[i + 1] += h;
+    for (double k : led.wavelength_nm) cuts.push_back(k);
+  std::sort(cuts.begin(), cuts.end());
+  cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());
+  std::vector<double> x, w;
+  for (std::size_t c = 0; c + 1 < cuts.size(); ++c) {
+    const double a = cuts[c], b = cuts[c + 1];
+    const int panels = 2 * std::max(1, static_cast<int>(std::ceil((b - a) / (2 * step))));
+    const double h = (b - a) / panels;
+    for (int i = 0; i <= panels; ++i) {
+      const double wi = h / 3 * ((i == 0 || i == panels) ? 1.0 : (i % 2 ? 4.0 : 2.0));
+      if (i == 0 && !x.empty()) {  // shared with the previous piece's last node
+        w.back() += wi;
+        continue;
+      }
+      x.push_back(i == panels ? b : a + h * i);
+      w.push_back(wi);
+    }
   }
+  BandQuadrature q;
   double sum = 0;
   for (std::size_t i = 0; i < x.size(); ++i) {
     w[i] *= led.relative_power_at(x[i]);

@@ -431,8 +431,8 @@ Frame V4l2Camera::wait_frame(int timeout_ms) {
     const bool bad = (b.flags & V4L2_BUF_FLAG_ERROR) != 0;
     if (!stale && !bad) {
       try {
-        f.pixels = unpack_v4l2_mono(static_cast<const std::uint8_t*>(buffers_.at(b.index).start),
-                                    b.bytesused, format_, width_, height_, bytes_per_line_, bit_depth_);
+        f.pixels = unpack_v4l2_mono(static_cast<const std::uint8_t*>(buffers_.at(b.index).start), b.bytesused,
+                                    format_, width_, height_, bytes_per_line_, bit_depth_);
       } catch (...) {
         // A frame the unpacking refuses goes back to the driver too, or the stream would run out of
         // buffers after as many refusals as it has.
