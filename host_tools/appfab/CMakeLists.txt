@@ -38,5 +38,9 @@ target_link_libraries(appfab PRIVATE appfab::usb_link)
 target_sources(appfab PRIVATE cmd_lens.cpp)
 target_link_libraries(appfab PRIVATE appfab::lens appfab::mesh)
 
+# color: CIELAB/sRGB of a measurement or a recipe, swatches and spectra, ΔE.
+target_sources(appfab PRIVATE cmd_color.cpp)
+target_link_libraries(appfab PRIVATE appfab::color appfab::recipe appfab::camera)
+
 # glog (Ceres' logger): main() keeps it quiet below FATAL; the fitters report failures as appfab::Error.
 target_link_libraries(appfab PRIVATE glog::glog)
