@@ -56,3 +56,8 @@ appfab_add_test(bad_numbers_cli_tests SOURCES cli/bad_numbers_cli_test.cpp
   LIBS appfab_test_support nlohmann_json::nlohmann_json)
 add_dependencies(bad_numbers_cli_tests appfab)
 target_compile_definitions(bad_numbers_cli_tests PRIVATE APPFAB_TEST_DATA_DIR="${APPFAB_DATA_DIR}")
+
+# appfab color measurement | recipe | delta.
+appfab_add_test(color_cli_tests SOURCES color/color_cli_test.cpp
+  LIBS appfab_test_support appfab::recipe appfab::camera appfab::io nlohmann_json::nlohmann_json)
+add_dependencies(color_cli_tests appfab)
