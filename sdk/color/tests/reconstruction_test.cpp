@@ -3,8 +3,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
+#include "appfab/color/band_colorimeter.h"
+#include "appfab/color/cie.h"
+#include "appfab/color/difference.h"
 #include "appfab/color/reflectance_sets.h"
 #include "appfab/core/error.h"
 
@@ -26,6 +30,24 @@ TEST(BandResponses, GaussiansHaveTheStatedWidthAndUnitSum) {
   }
   EXPECT_THROW(gaussian_band_responses(kBands, 0.0), Error);
   EXPECT_THROW(gaussian_band_responses({380}, 20.0), Error);
+}
+
+TEST(BandResponses, FromMeasuredSpectraNormalisesEachBand) {
+  // Spectra shaped like the default Gaussians (any scale) give the default H.
+  const auto& grid = reflectance_grid_nm();
+  const BandResponses g = gaussian_band_responses(kBands);
+  std::vector<Spectrum> spectra;
+  for (Eigen::Index b = 0; b < g.H.rows(); ++b) {
+    Spectrum s{grid, std::vector<double>(grid.size())};
+    for (std::size_t j = 0; j < grid.size(); ++j) s.values[j] = 1e3 * double(b + 1) * g.H(b, Eigen::Index(j));
+    spectra.push_back(s);
+  }
+  const BandResponses m = band_responses_from_spectra(kBands, spectra);
+  EXPECT_LT((m.H - g.H).cwiseAbs().maxCoeff(), 1e-15);
+  spectra[2].values[10] = -1.0;
+  EXPECT_THROW(band_responses_from_spectra(kBands, spectra), Error);
+  spectra.pop_back();
+  EXPECT_THROW(band_responses_from_spectra(kBands, spectra), Error);
 }
 
 TEST(Reconstruction, ABasisVectorRoundTripsExactly) {
@@ -98,6 +120,62 @@ TEST(ReflectanceSets, LoadOnTheGrid) {
   EXPECT_EQ(v.cols(), 170);
   EXPECT_GE(m.minCoeff(), 0.0);
   EXPECT_LE(v.maxCoeff(), 1.0);
+}
+
+}  // namespace
+}  // namespace appfab::color
+
+namespace appfab::color {
+namespace {
+
+TEST(BandColorimeter, EqualsReconstructionThenTristimulusSum) {
+  const BandResponses h = gaussian_band_responses(kBands);
+  const Reconstructor r = default_reconstructor(h);
+  const Spectrum a = illuminant("A");
+  const BandColorimeter c(r, a, 0.9);
+  const std::vector<double> v{0.2, 0.35, 0.5, 0.45, 0.3};
+  Eigen::VectorXd scaled = 0.9 * Eigen::Map<const Eigen::VectorXd>(v.data(), 5);
+  const Eigen::VectorXd spectrum = r.reconstruct(scaled);
+  const TristimulusWeights w = tristimulus_weights(a, r.wavelengths_nm());
+  const Xyz expected = w.xyz(std::vector<double>(spectrum.data(), spectrum.data() + spectrum.size()));
+  const Xyz got = c.xyz(v);
+  EXPECT_NEAR(got.X, expected.X, 1e-10);
+  EXPECT_NEAR(got.Y, expected.Y, 1e-10);
+  EXPECT_NEAR(got.Z, expected.Z, 1e-10);
+  EXPECT_LT((c.spectrum(v) - spectrum).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_NEAR(c.white().Y, 100.0, 1e-10);
+  EXPECT_THROW(c.lab({0.5, 0.5}), Error);
+  EXPECT_THROW(BandColorimeter(r, a, 0.0), Error);
+}
+
+}  // namespace
+}  // namespace appfab::color
+
+namespace appfab::color {
+namespace {
+
+TEST(Reconstruction, HeldBackMunsellSpectraComeBackWithinTheDocumentedError) {
+  // docs/colour.md (bench_color_reconstruction): trained on the even Munsell half, the odd half
+  // comes back at mean ΔE00 0.52, p95 1.33 under D65 with the default method. A person barely
+  // sees ΔE00 1: the mean must stay below 0.6 and the p95 below 1.5.
+  const BandResponses h = gaussian_band_responses(kBands);
+  const Eigen::MatrixXd m = reflectance_set("munsell");
+  Eigen::MatrixXd train(m.rows(), (m.cols() + 1) / 2), held(m.rows(), m.cols() / 2);
+  for (Eigen::Index i = 0; i < m.cols(); ++i) (i % 2 == 0 ? train.col(i / 2) : held.col(i / 2)) = m.col(i);
+  const Reconstructor r = Reconstructor::train(h, train, {});
+  const TristimulusWeights w = tristimulus_weights(illuminant("D65"), h.wavelengths_nm);
+  std::vector<double> de;
+  for (Eigen::Index i = 0; i < held.cols(); ++i) {
+    const Eigen::VectorXd est = r.reconstruct(h.apply(held.col(i)));
+    de.push_back(ciede2000(w.lab(std::vector<double>(held.col(i).data(), held.col(i).data() + held.rows())),
+                           w.lab(std::vector<double>(est.data(), est.data() + est.size()))));
+  }
+  std::sort(de.begin(), de.end());
+  double mean = 0;
+  for (double e : de) mean += e;
+  mean /= double(de.size());
+  EXPECT_LT(mean, 0.6);
+  EXPECT_LT(de[std::size_t(0.95 * double(de.size() - 1) + 0.5)], 1.5);
 }
 
 }  // namespace

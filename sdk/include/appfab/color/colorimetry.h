@@ -1,20 +1,21 @@
-// Colorimetry: CIE XYZ of a reflectance under an illuminant (CIE 15:2004 §7), xyY, and CIELAB
-// (CIE 15:2004 §8.2.1).
+// Colorimetry: CIE XYZ of a reflectance under an illuminant (CIE 15:2004), xyY, and CIELAB
+// (CIE 15:2004).
 //
 // Contract
 //   Tristimulus values are relative: the perfect reflecting diffuser has Y = 100 under the
-//   illuminant in use (k = 100 / Σ S ȳ Δλ, CIE 15:2004 eq. 7.2), so Lab's white is that Xyz.
-//   Sums run over 360–830 nm every 1 nm (CIE 15:2004 §7.1, the CMF table's range and step); a
+//   illuminant in use (k = 100 / Σ S ȳ Δλ, CIE 15:2004), so Lab's white is that Xyz.
+//   Sums run over 360–830 nm every 1 nm (CIE 15:2004's recommended range and step, the CMF table's); a
 //   reflectance sampled on a coarser or shorter grid is interpolated linearly and its end values are
-//   held outside its range (§7.2.2).
+//   held outside its range (CIE 15:2004's extrapolation of truncated data).
 //   TristimulusWeights folds that sum, the illuminant and the interpolation into one 3 × n matrix for
 //   a reflectance grid of n wavelengths: xyz(r) = W r exactly equals reflectance_xyz() of the
 //   piecewise-linear spectrum through r. Build once, apply in ~3n multiply-adds.
 //   xyz_to_lab / lab_to_xyz use the exact CIE constants ε = 216/24389, κ = 24389/27 (the same
 //   function as CIE 15's (24/116)³ and 841/108 form); round trips agree to 1e-12 relative.
-//   to_xyy(): x = X / (X+Y+Z), y = Y / (X+Y+Z); black (X+Y+Z = 0) gives the white's chromaticity of
-//   nothing — it throws Error(kInvalidArgument) ("xyz = 0: chromaticity undefined"); to_xyz(xyY) with
-//   y <= 0 likewise. Errors name the quantity and value.
+//   to_xyy(): x = X / (X+Y+Z), y = Y / (X+Y+Z); black (X+Y+Z <= 0) has no chromaticity and throws
+//   Error(kInvalidArgument) ("xyz = (0, 0, 0): chromaticity undefined ..."); to_xyz(xyY) with y <= 0
+//   likewise. xyz_to_lab / lab_to_xyz throw Error(kInvalidArgument) for a white that is not finite
+//   and positive. Errors name the quantity and value.
 #pragma once
 
 #include <array>
