@@ -1,6 +1,7 @@
 // appfab color measurement M.json | color recipe R.json --pigments P.json | color delta --lab .. --lab ..
-// The colour of a measurement or of a recipe under an illuminant (spec §3.7.1): the band
-// reflectances become a spectrum (color::Reconstructor), the spectrum CIE XYZ, CIELAB and sRGB
+// The colour of a measurement or of a recipe under an illuminant (spec §3.7.1): the band ρ, as the
+// reflectance seen from air (F_t(0)(1 − 2C1(1/η)) ρ, recipe/color.h), become a spectrum
+// (color::Reconstructor), the spectrum CIE XYZ, CIELAB and sRGB
 // (gamut clipping reported, not hidden); with --out, a swatch PNG and a spectrum plot (SVG).
 // The bands' responses come from the device file's LED spectra (--geometry) or, without one,
 // Gaussians of color::kDefaultBandFwhmNm at the band centres.
@@ -9,6 +10,7 @@
 #include <iostream>
 
 #include "appfab/camera/device_geometry.h"
+#include "appfab/color/band_colorimeter.h"
 #include "appfab/color/band_responses.h"
 #include "appfab/color/cie.h"
 #include "appfab/color/colorimetry.h"
@@ -69,6 +71,8 @@ Responses band_responses_for(const std::vector<double>& centres_nm, const std::s
 struct ColourResult {
   std::string name, illuminant, responses;
   std::vector<double> centres_nm, rho;
+  double reflectance_per_rho = 1;                   // F_t(0)(1 − 2C1(1/η))
+  std::vector<double> band_reflectance;             // rho · reflectance_per_rho, seen from air
   std::vector<double> wavelengths_nm, reflectance;  // reconstructed
   double condition_number = 0;
   std::string method;
@@ -90,6 +94,7 @@ nlohmann::json to_json(const ColourResult& r, const std::vector<std::string>& fi
   return {{"name", r.name},
           {"illuminant", r.illuminant},
           {"bands", bands},
+          {"reflectance_per_rho", r.reflectance_per_rho},
           {"xyz", {{"X", r.xyz.X}, {"Y", r.xyz.Y}, {"Z", r.xyz.Z}}},
           {"white", {{"X", r.white.X}, {"Y", r.white.Y}, {"Z", r.white.Z}}},
           {"lab", {{"L", r.lab.L}, {"a", r.lab.a}, {"b", r.lab.b}}},
@@ -131,7 +136,7 @@ void write_spectrum_plot(const std::string& path, const ColourResult& r) {
       "Reflectance of " + r.name + " (reconstructed from " + std::to_string(r.rho.size()) + " bands)",
       "wavelength (nm)", "reflectance");
   plot.add({"reconstructed (" + r.method + ")", r.wavelengths_nm, r.reflectance, {}, "", false});
-  plot.add({"band values", r.centres_nm, r.rho, {}, "", true});
+  plot.add({"band values (seen from air)", r.centres_nm, r.band_reflectance, {}, "", true});
   plot.write(path);
 }
 
@@ -166,28 +171,33 @@ void report(const ColourResult& r, const std::string& out_dir, bool json) {
   for (const auto& f : files) std::printf("  wrote %s\n", f.c_str());
 }
 
+// ρ per band (the inside-to-inside ρ of eq. 3.2 / 3.6) to colour: the reflectance seen from air,
+// F_t(0)(1 − 2C1(1/η)) ρ (recipe::RecipeColorModel::reflectance_per_rho), reconstructed and
+// integrated under the illuminant (color::BandColorimeter).
 ColourResult colour_of(const std::string& name, const std::vector<double>& centres_nm,
-                       const std::vector<double>& rho, const std::string& illuminant_name,
+                       const std::vector<double>& rho, double eta, const std::string& illuminant_name,
                        const std::string& geometry_path) {
   const color::Spectrum illuminant = color::illuminant(illuminant_name);  // Error naming an unknown one
   const Responses resp = band_responses_for(centres_nm, geometry_path);
-  const color::Reconstructor rec = color::default_reconstructor(resp.h);
-  const color::TristimulusWeights w = color::tristimulus_weights(illuminant, rec.wavelengths_nm());
+  const color::BandColorimeter cm(color::default_reconstructor(resp.h), illuminant,
+                                  recipe::RecipeColorModel::reflectance_per_rho(eta));
   ColourResult r;
   r.name = name;
   r.illuminant = illuminant_name;
   r.responses = resp.source;
   r.centres_nm = centres_nm;
   r.rho = rho;
-  r.method = std::string(color::method_name(rec.options().method));
-  r.condition_number = rec.condition_number();
-  r.wavelengths_nm = rec.wavelengths_nm();
-  const Eigen::VectorXd s = rec.reconstruct(Eigen::Map<const Eigen::VectorXd>(rho.data(), rho.size()));
-  r.reflectance.assign(s.data(), s.data() + s.size());
-  r.xyz = w.xyz(r.reflectance);
-  r.white = w.white;
-  r.lab = color::xyz_to_lab(r.xyz, w.white);
-  r.srgb = color::xyz_to_srgb(r.xyz, w.white);
+  r.reflectance_per_rho = cm.reflectance_per_value();
+  for (double v : rho) r.band_reflectance.push_back(v * r.reflectance_per_rho);
+  r.method = std::string(color::method_name(cm.reconstructor().options().method));
+  r.condition_number = cm.reconstructor().condition_number();
+  r.wavelengths_nm = cm.reconstructor().wavelengths_nm();
+  const Eigen::VectorXd sp = cm.spectrum(rho);
+  r.reflectance.assign(sp.data(), sp.data() + sp.size());
+  r.xyz = cm.xyz(rho);
+  r.white = cm.white();
+  r.lab = cm.lab(rho);
+  r.srgb = cm.srgb(rho);
   return r;
 }
 
@@ -224,7 +234,7 @@ void register_color(CLI::App& app, Globals&) {
     const Measurement meas = read_measurement(measurement_path);
     std::vector<double> rho;
     for (const auto& b : meas.bands) rho.push_back(b.rho);
-    report(colour_of(meas.sample, meas.band_centres_nm(), rho, illuminant, geometry), out, json);
+    report(colour_of(meas.sample, meas.band_centres_nm(), rho, meas.eta, illuminant, geometry), out, json);
   });
 
   auto* r = color_cmd->add_subcommand("recipe", "Colour of a recipe, P_Lab(c, d) of spec §3.7.1");
@@ -249,7 +259,7 @@ void register_color(CLI::App& app, Globals&) {
     const Responses resp = band_responses_for(pigments.band_centres_nm, geometry);
     const recipe::RecipeColorModel cm(pigments, model, color::default_reconstructor(resp.h), ill);
     const std::vector<double> rho = cm.rho(pigments.concentration_vector(rc.concentrations), rc.thickness_mm);
-    report(colour_of(rc.name.empty() ? recipe_path : rc.name, pigments.band_centres_nm, rho, illuminant,
+    report(colour_of(rc.name.empty() ? recipe_path : rc.name, pigments.band_centres_nm, rho, n, illuminant,
                      geometry),
            out, json);
   });

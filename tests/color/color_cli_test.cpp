@@ -55,19 +55,22 @@ nlohmann::json json_of(const CommandResult& r) {
   return nlohmann::json::parse(r.out);
 }
 
-// A spectrally flat reflectance of 0.5 has Y = 50 under any illuminant (white Y = 100), so
-// L* = 116 · 0.5^(1/3) − 16 = 76.069 and a* = b* = 0 (CIE 15:2004 §8.2.1). Reconstructed from five
-// bands with the Munsell basis it is flat to within what the basis spans: L* to 0.5, a*, b* to 1.5.
+// ρ = 0.5 in every band is, seen from air, a spectrally flat reflectance R = s · 0.5 with
+// s = F_t(0)(1 − 2C1(1/η)) (recipe/color.h); it has Y = 100 R under any illuminant, so
+// L* = 116 · R^(1/3) − 16 and a* = b* = 0 (CIE 15:2004). Reconstructed from five bands with the
+// Munsell basis it is flat to within what the basis spans: L* to 0.5, a*, b* to 1.5.
 TEST(ColorCli, AFlatGrayMeasurementIsNeutralWithTheLightnessOfItsReflectance) {
   TempDir dir("color_cli");
   const std::string m = write_measurement(dir, "gray", {0.5, 0.5, 0.5, 0.5, 0.5});
   for (const std::string ill : {"D65", "A", "planck:4700"}) {
     const auto j = json_of(run_command({appfab(), "color", "measurement", m, "--illuminant", ill, "--json"}));
     EXPECT_EQ(j["illuminant"], ill);
-    EXPECT_NEAR(j["lab"]["L"].get<double>(), 116 * std::cbrt(0.5) - 16, 0.5) << ill;
+    const double R = 0.5 * recipe::RecipeColorModel::reflectance_per_rho(1.41);
+    EXPECT_NEAR(j["reflectance_per_rho"].get<double>(), R / 0.5, 1e-15);
+    EXPECT_NEAR(j["lab"]["L"].get<double>(), 116 * std::cbrt(R) - 16, 0.5) << ill;
     EXPECT_LT(std::abs(j["lab"]["a"].get<double>()), 1.5) << ill;
     EXPECT_LT(std::abs(j["lab"]["b"].get<double>()), 1.5) << ill;
-    EXPECT_NEAR(j["xyz"]["Y"].get<double>(), 50.0, 2.0) << ill;
+    EXPECT_NEAR(j["xyz"]["Y"].get<double>(), 100 * R, 2.0) << ill;
     EXPECT_FALSE(j["srgb"]["clipped"].get<bool>());
   }
 }
