@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "appfab/camera/records.h"
 #include "appfab/core/error.h"
+#include "appfab/io/json_fields.h"
 
 namespace appfab::camera {
 namespace {
@@ -86,35 +86,36 @@ double LedSpectrum::centroid_nm() const {
 void LedSpectrum::validate(const std::string& where, const std::string& prefix) const {
   if (model == "gaussian") {
     if (!(peak_nm > 0 && std::isfinite(peak_nm)))
-      format_error(where, prefix + "peak_nm", nlohmann::json(peak_nm).dump() + ": must be finite and > 0");
+      json_field_error(where, prefix + "peak_nm",
+                       nlohmann::json(peak_nm).dump() + ": must be finite and > 0");
     if (!(fwhm_nm > 0 && std::isfinite(fwhm_nm) && fwhm_nm < peak_nm))
-      format_error(where, prefix + "fwhm_nm",
-                   nlohmann::json(fwhm_nm).dump() + ": must be > 0 and below the peak wavelength");
+      json_field_error(where, prefix + "fwhm_nm",
+                       nlohmann::json(fwhm_nm).dump() + ": must be > 0 and below the peak wavelength");
     return;
   }
   if (model != "table")
-    format_error(where, prefix + "model", "'" + model + "': expected \"gaussian\" or \"table\"");
+    json_field_error(where, prefix + "model", "'" + model + "': expected \"gaussian\" or \"table\"");
   if (wavelength_nm.size() < 2)
-    format_error(where, prefix + "wavelength_nm", "a table needs at least 2 wavelengths");
+    json_field_error(where, prefix + "wavelength_nm", "a table needs at least 2 wavelengths");
   if (relative_power.size() != wavelength_nm.size())
-    format_error(where, prefix + "relative_power",
-                 std::to_string(relative_power.size()) + " values for " +
-                     std::to_string(wavelength_nm.size()) + " wavelengths");
+    json_field_error(where, prefix + "relative_power",
+                     std::to_string(relative_power.size()) + " values for " +
+                         std::to_string(wavelength_nm.size()) + " wavelengths");
   bool any = false;
   for (std::size_t i = 0; i < wavelength_nm.size(); ++i) {
     const std::string at = std::string(1, '[').append(std::to_string(i)).append("]");
     if (!(wavelength_nm[i] > 0 && std::isfinite(wavelength_nm[i])))
-      format_error(where, prefix + "wavelength_nm" + at, "must be finite and > 0");
+      json_field_error(where, prefix + "wavelength_nm" + at, "must be finite and > 0");
     if (i > 0 && !(wavelength_nm[i] > wavelength_nm[i - 1]))
-      format_error(where, prefix + "wavelength_nm" + at,
-                   nlohmann::json(wavelength_nm[i]).dump() + " nm does not follow " +
-                       nlohmann::json(wavelength_nm[i - 1]).dump() + " nm (wavelengths must increase)");
+      json_field_error(where, prefix + "wavelength_nm" + at,
+                       nlohmann::json(wavelength_nm[i]).dump() + " nm does not follow " +
+                           nlohmann::json(wavelength_nm[i - 1]).dump() + " nm (wavelengths must increase)");
     if (!(relative_power[i] >= 0 && std::isfinite(relative_power[i])))
-      format_error(where, prefix + "relative_power" + at,
-                   nlohmann::json(relative_power[i]).dump() + ": must be finite and >= 0");
+      json_field_error(where, prefix + "relative_power" + at,
+                       nlohmann::json(relative_power[i]).dump() + ": must be finite and >= 0");
     any = any || relative_power[i] > 0;
   }
-  if (!any) format_error(where, prefix + "relative_power", "all zero: the LED emits nothing");
+  if (!any) json_field_error(where, prefix + "relative_power", "all zero: the LED emits nothing");
 }
 
 BandQuadrature band_quadrature(const LedSpectrum& led, const std::vector<double>& knots_nm) {
@@ -170,37 +171,20 @@ nlohmann::json to_json(const LedSpectrum& s) {
   return j;
 }
 
-LedSpectrum led_spectrum_from_json(const nlohmann::json& j, const std::string& where,
-                                   const std::string& prefix) {
-  if (!j.is_object())
-    format_error(where, prefix.empty() ? "(led)" : prefix.substr(0, prefix.size() - 1), "not a JSON object");
+LedSpectrum led_spectrum_from_json(const JsonField& j) {
+  j.object();
   LedSpectrum s;
-  auto text = [&](const char* key, std::string& out) {
-    if (!j.contains(key)) return;
-    if (!j[key].is_string()) format_error(where, prefix + key, "not a string");
-    out = j[key].get<std::string>();
-  };
-  text("part", s.part);
-  text("source", s.source);
-  text("model", s.model);
+  s.part = j.text_or("part", s.part);
+  s.source = j.text_or("source", s.source);
+  s.model = j.text_or("model", s.model);
   if (s.model == "gaussian") {
-    s.peak_nm = json_number(j, "peak_nm", where, prefix);
-    s.fwhm_nm = json_number(j, "fwhm_nm", where, prefix);
+    s.peak_nm = j["peak_nm"].number();
+    s.fwhm_nm = j["fwhm_nm"].number();
   } else if (s.model == "table") {
-    for (const char* key : {"wavelength_nm", "relative_power"}) {
-      if (!j.contains(key) || !j[key].is_array())
-        format_error(where, prefix + key, "missing or not an array");
-      auto& out = std::string(key) == "wavelength_nm" ? s.wavelength_nm : s.relative_power;
-      for (std::size_t i = 0; i < j[key].size(); ++i) {
-        const auto& v = j[key][i];
-        if (!v.is_number())
-          format_error(where, prefix + key + "[" + std::to_string(i) + "]",
-                       v.is_null() ? "null (NaN?)" : "not a number");
-        out.push_back(v.get<double>());
-      }
-    }
+    s.wavelength_nm = j["wavelength_nm"].numbers();
+    s.relative_power = j["relative_power"].numbers();
   }
-  s.validate(where, prefix);
+  s.validate(j.file(), j.path().empty() ? "" : j.path() + ".");
   return s;
 }
 

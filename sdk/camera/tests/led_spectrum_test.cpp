@@ -121,7 +121,7 @@ TEST(DeviceGeometryLeds, ALedFarFromItsBandCentreIsAnErrorNamingIt) {
   nlohmann::json j = to_json(default_device_geometry());
   j["leds"][2]["peak_nm"] = 575;
   const std::string e = error_of([&] { device_geometry_from_json(j, "g.json"); });
-  EXPECT_NE(e.find("'g.json': field 'leds[2]'"), std::string::npos) << e;
+  EXPECT_NE(e.find("'g.json': leds[2]: "), std::string::npos) << e;
   EXPECT_NE(e.find("centroid 575.0 nm is 25.0 nm from band 2's centre 550 nm (limit 10 nm)"),
             std::string::npos)
       << e;
@@ -133,7 +133,7 @@ TEST(DeviceGeometryLeds, MalformedSpectraAreNamedWithTheirField) {
   const nlohmann::json good = to_json(default_device_geometry());
   auto expect_field = [&](nlohmann::json j, const std::string& field) {
     const std::string e = error_of([&] { device_geometry_from_json(j, "g.json"); });
-    EXPECT_NE(e.find("field '" + field + "'"), std::string::npos) << e;
+    EXPECT_NE(e.find("'g.json': " + field + ": "), std::string::npos) << e;
   };
   auto j = good;
   j["leds"][1] = {

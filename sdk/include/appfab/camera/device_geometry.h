@@ -52,6 +52,10 @@
 
 #include "appfab/camera/led_spectrum.h"
 
+namespace appfab {
+class JsonField;  // appfab/io/json_fields.h
+}
+
 namespace appfab::camera {
 
 // A band centre may lie this far from its LED's centroid: datasheet peaks have ±2–5 nm bin
@@ -95,6 +99,8 @@ struct DeviceGeometry {
   double profile_r_mm(int x_px) const;          // distance from the fibre centre
   double fibre_centre_x_mm() const;             // in sample-plane mm from the image's left edge
   void validate(const std::string& where = "device geometry") const;  // Error(kFormat)
+  // The same, naming fields under `field_prefix` ("geometry." when embedded in a session).
+  void validate(const std::string& where, const std::string& field_prefix) const;
   std::string hash() const;
 };
 
@@ -106,6 +112,8 @@ BandResponse band_response(const DeviceGeometry& g, const std::vector<double>& w
 
 nlohmann::json to_json(const DeviceGeometry& g);
 DeviceGeometry device_geometry_from_json(const nlohmann::json& j, const std::string& where);
+// A geometry embedded in another document (a session's "geometry"), named by its field path.
+DeviceGeometry device_geometry_from_json(const JsonField& j);
 DeviceGeometry load_device_geometry(const std::string& path);
 // data/device/default.json (the reference bench).
 DeviceGeometry default_device_geometry();

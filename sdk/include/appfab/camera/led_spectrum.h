@@ -19,7 +19,7 @@
 //   Σ w_j f(λ_j) ≈ ∫S f dλ / ∫S dλ — trapezoid rule on a grid of step ≤ FWHM/10 (≤ 1 nm for a
 //   table) over the spectrum's support, merged with the given knots inside it (the knots of a
 //   piecewise-linear sample spectrum, so a steep edge is integrated where it is).
-//   Errors: Error(kFormat) from led_spectrum_from_json / validate naming where and the field.
+//   Errors: Error(kFormat) from led_spectrum_from_json / validate naming the file and the field path.
 #pragma once
 
 #include <string>
@@ -27,6 +27,10 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+namespace appfab {
+class JsonField;  // appfab/io/json_fields.h
+}
 
 namespace appfab::camera {
 
@@ -51,7 +55,6 @@ struct BandQuadrature {
 BandQuadrature band_quadrature(const LedSpectrum& led, const std::vector<double>& knots_nm = {});
 
 nlohmann::json to_json(const LedSpectrum& s);
-LedSpectrum led_spectrum_from_json(const nlohmann::json& j, const std::string& where,
-                                   const std::string& prefix);
+LedSpectrum led_spectrum_from_json(const JsonField& j);  // Error(kFormat) naming the file and field path
 
 }  // namespace appfab::camera
