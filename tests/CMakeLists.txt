@@ -56,3 +56,8 @@ appfab_add_test(bad_numbers_cli_tests SOURCES cli/bad_numbers_cli_test.cpp
   LIBS appfab_test_support nlohmann_json::nlohmann_json)
 add_dependencies(bad_numbers_cli_tests appfab)
 target_compile_definitions(bad_numbers_cli_tests PRIVATE APPFAB_TEST_DATA_DIR="${APPFAB_DATA_DIR}")
+
+# appfab recipe --perceptual (spec §3.10): both distances, ΔE00 under three illuminants, bad options.
+appfab_add_test(perceptual_cli_tests SOURCES perceptual/perceptual_cli_test.cpp
+  LIBS appfab_test_support appfab::io nlohmann_json::nlohmann_json)
+add_dependencies(perceptual_cli_tests appfab)

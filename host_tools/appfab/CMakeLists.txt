@@ -38,5 +38,9 @@ target_link_libraries(appfab PRIVATE appfab::usb_link)
 target_sources(appfab PRIVATE cmd_lens.cpp)
 target_link_libraries(appfab PRIVATE appfab::lens appfab::mesh)
 
+# recipe --perceptual, bench perceptual (spec §3.10).
+target_sources(appfab PRIVATE cmd_perceptual.cpp)
+target_link_libraries(appfab PRIVATE appfab::perceptual)
+
 # glog (Ceres' logger): main() keeps it quiet below FATAL; the fitters report failures as appfab::Error.
 target_link_libraries(appfab PRIVATE glog::glog)

@@ -7,6 +7,8 @@
 #include "appfab/core/bands.h"
 #include "appfab/fit/mixture.h"
 #include "appfab/io/measurement.h"
+#include "appfab/perceptual/colour_space.h"
+#include "appfab/perceptual/recipe.h"
 #include "appfab/recipe/recipe.h"
 #include "cli.h"
 #include "numbers.h"
@@ -38,6 +40,10 @@ nlohmann::json distance_json(const fit::Distance& d) {
   return {{"total", d.total}, {"rho", d.rho}, {"shape", d.shape}};
 }
 
+nlohmann::json perceptual_json(const perceptual::PerceptualDistance& d) {
+  return {{"total", d.total}, {"rho_delta_e00", d.rho_delta_e}, {"translucency", d.translucency}};
+}
+
 void register_recipe(CLI::App& app, Globals&) {
   auto* sub = app.add_subcommand("recipe", "Compute the pigment recipe that reproduces a target measurement");
   static std::string pigments_path, target_path, database_path, out_path;
@@ -57,6 +63,19 @@ void register_recipe(CLI::App& app, Globals&) {
                   "Weight of the reflectance term in the fit objective (1 = eq. 3.7 as printed)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  static bool perceptual_flag = false;
+  static perceptual::PerceptualOptions perceptual_options;
+  sub->add_flag("--perceptual", perceptual_flag,
+                "Minimise the perceptual distance F~ (spec §3.10, eq. 3.18-3.20) instead of F");
+  sub->add_option("--illuminant", perceptual_options.illuminant,
+                  "Illuminant of --perceptual: D65, A or planck:<kelvin>")
+      ->capture_default_str();
+  sub->add_option("--reflectance-weight", perceptual_options.reflectance_weight,
+                  "w_r of eq. 3.19 (--perceptual)")
+      ->capture_default_str();
+  sub->add_option("--translucency-weight", perceptual_options.translucency_weight,
+                  "w_t of eq. 3.19 (--perceptual; the spec's w_t/w_r = 25)")
+      ->capture_default_str();
   add_json_flag(sub, json);
 
   auto* pred = sub->add_subcommand("predict", "Predict the measurement of a recipe (preview before mixing)");
@@ -120,7 +139,14 @@ void register_recipe(CLI::App& app, Globals&) {
     if (pigments_path.empty() || target_path.empty())
       usage_error("recipe needs --pigments and --target (or the 'predict' subcommand)");
     if (local && database_path.empty()) usage_error("recipe: --local needs --database");
-    (void)sub;
+    for (const char* name : {"--illuminant", "--reflectance-weight", "--translucency-weight"})
+      if (sub->count(name) > 0 && !perceptual_flag)
+        usage_error(std::string("recipe: ") + name + " needs --perceptual");
+    // Options and the illuminant are checked before any work.
+    if (perceptual_flag) {
+      perceptual_options.validate();
+      perceptual::check_illuminant(perceptual_options.illuminant);
+    }
     const auto t0 = std::chrono::steady_clock::now();
     const fit::PigmentSet s = fit::read_pigments(pigments_path);
     const Measurement target = read_measurement(target_path);
@@ -148,6 +174,35 @@ void register_recipe(CLI::App& app, Globals&) {
       used = lr.pigments;
     }
     extra["rho_weight"] = rho_weight;
+    if (perceptual_flag) {
+      // eq. 3.18 from the F recipe above (§3.5.4, or §3.6 with --local): LM never ends above its start.
+      const perceptual::ColourSpace colour =
+          perceptual::colour_space(perceptual_options.illuminant, target.band_centres_nm());
+      const perceptual::PerceptualTarget pt =
+          perceptual::prepare_target(model, target, tf, colour, perceptual_options);
+      const perceptual::PerceptualRecipe pr =
+          perceptual::optimise_perceptual(model, used, pt, colour, bt, result.c, mixture, perceptual_options);
+      nlohmann::json delta_e = nlohmann::json::object();
+      for (const std::string& ill : perceptual::report_illuminants(perceptual_options.illuminant))
+        delta_e[ill] = perceptual::rho_delta_e00(model, used, pr.c, target,
+                                                 perceptual::colour_space(ill, target.band_centres_nm()));
+      extra["perceptual"] = {{"illuminant", perceptual_options.illuminant},
+                             {"reflectance_weight", perceptual_options.reflectance_weight},
+                             {"translucency_weight", perceptual_options.translucency_weight},
+                             {"profile_range_mm", pt.range_mm},
+                             {"distance", perceptual_json(pr.distance)},
+                             {"distance_of_start", perceptual_json(pr.start_distance)},
+                             {"start_recipe", result.recipe},
+                             {"start_appearance_distance", distance_json(result.total)},
+                             {"rho_delta_e00", delta_e},
+                             {"iterations", pr.iterations},
+                             {"termination", pr.termination}};
+      extra["method"] = extra["method"].get<std::string>() + " + perceptual (spec §3.10)";
+      result.c = pr.c;
+      result.recipe = pr.recipe;
+      result.total = pr.appearance;
+      result.bands = pr.bands;
+    }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     recipe::Recipe r;
     r.name = target.sample;
@@ -177,6 +232,19 @@ void register_recipe(CLI::App& app, Globals&) {
     std::printf("recipe for '%s' (%s), appearance distance %.3e (rho %.3e, shape %.3e), %.2f s\n",
                 r.name.c_str(), extra["method"].get<std::string>().c_str(), result.total.total,
                 result.total.rho, result.total.shape, seconds);
+    if (perceptual_flag) {
+      const auto& pj = extra["perceptual"];
+      std::printf(
+          "perceptual distance F~ %.4g (DE00 of rho %.3f, translucency %.4g) under %s; the F recipe's F~ "
+          "%.4g\n",
+          pj["distance"]["total"].get<double>(), pj["distance"]["rho_delta_e00"].get<double>(),
+          pj["distance"]["translucency"].get<double>(), perceptual_options.illuminant.c_str(),
+          pj["distance_of_start"]["total"].get<double>());
+      std::printf("DE00 of rho:");
+      for (auto it = pj["rho_delta_e00"].begin(); it != pj["rho_delta_e00"].end(); ++it)
+        std::printf(" %s %.3f", it.key().c_str(), it.value().get<double>());
+      std::printf("\n");
+    }
     for (const auto& [p, c] : r.concentrations) std::printf("  %-10s %.5f %%\n", p.c_str(), c * 100);
   });
 }

@@ -16,10 +16,24 @@
 
 namespace appfab::perceptual {
 
-void check_illuminant(const std::string& name) { (void)color::illuminant(name); }
+namespace {
+// The colour library's illuminant, its errors prefixed with the name as given ("temperature_k = -5:
+// must be > 0" alone would not say which option held it).
+color::Spectrum named_illuminant(const std::string& name) {
+  try {
+    return color::illuminant(name);
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    if (what.find("'" + name + "'") != std::string::npos) throw;
+    throw Error(e.code(), "illuminant '" + name + "': " + what);
+  }
+}
+}  // namespace
+
+void check_illuminant(const std::string& name) { (void)named_illuminant(name); }
 
 ColourSpace colour_space(const std::string& illuminant, const std::vector<double>& band_centres_nm) {
-  const color::Spectrum spd = color::illuminant(illuminant);
+  const color::Spectrum spd = named_illuminant(illuminant);
   const color::Reconstructor rec =
       color::default_reconstructor(color::gaussian_band_responses(band_centres_nm));
   const color::TristimulusWeights w = color::tristimulus_weights(spd, rec.wavelengths_nm());

@@ -30,7 +30,9 @@ TEST(ColourSpace, UnknownIlluminantsAndBadTemperaturesAreNamed) {
   EXPECT_NO_THROW(check_illuminant("A"));
   EXPECT_NO_THROW(check_illuminant("planck:4700"));
   EXPECT_NE(error_of([] { check_illuminant("D50x"); }).find("D50x"), std::string::npos);
-  EXPECT_NE(error_of([] { check_illuminant("planck:-5"); }).find("-5"), std::string::npos);
+  EXPECT_NE(
+      error_of([] { check_illuminant("planck:-5"); }).find("illuminant 'planck:-5': temperature_k = -5"),
+      std::string::npos);
   EXPECT_NE(error_of([] { check_illuminant("planck:0"); }).find("must be > 0"), std::string::npos);
   EXPECT_NE(error_of([] { colour_space("halogen", {465, 530, 630}); }).find("halogen"), std::string::npos);
 }
