@@ -3,6 +3,6 @@ appfab_add_library(perceptual
   SOURCES distance.cpp recipe.cpp colour_space.cpp study.cpp
   PUBLIC_LIBS appfab::fit appfab::color Ceres::ceres)
 
-appfab_add_test(perceptual_tests SOURCES tests/distance_test.cpp tests/colour_space_test.cpp LIBS appfab::perceptual)
+appfab_add_test(perceptual_tests SOURCES tests/distance_test.cpp tests/colour_space_test.cpp tests/study_test.cpp LIBS appfab::perceptual)
 
 appfab_add_benchmark(bench_perceptual SOURCES bench/perceptual_bench.cpp LIBS appfab::perceptual)
