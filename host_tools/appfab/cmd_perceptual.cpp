@@ -34,6 +34,9 @@ void register_bench_perceptual(CLI::App& app, Globals&) {
       ->capture_default_str();
   sub->add_option("--translucency-weight", o.perceptual.translucency_weight, "w_t of eq. 3.19")
       ->capture_default_str();
+  sub->add_option("--profile-r0-mm", o.perceptual.profile_r0_mm,
+                  "Start of eq. 3.20's integral, mm (0: the occluded first mm extrapolated)")
+      ->capture_default_str();
   sub->callback([] {
     o.validate();  // before the folder is made
     OutputFiles written;

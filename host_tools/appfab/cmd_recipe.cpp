@@ -76,6 +76,9 @@ void register_recipe(CLI::App& app, Globals&) {
   sub->add_option("--translucency-weight", perceptual_options.translucency_weight,
                   "w_t of eq. 3.19 (--perceptual; the spec's w_t/w_r = 25)")
       ->capture_default_str();
+  sub->add_option("--profile-r0-mm", perceptual_options.profile_r0_mm,
+                  "Start of eq. 3.20's integral, mm (--perceptual; 0: the occluded first mm extrapolated)")
+      ->capture_default_str();
   add_json_flag(sub, json);
 
   auto* pred = sub->add_subcommand("predict", "Predict the measurement of a recipe (preview before mixing)");
@@ -139,7 +142,8 @@ void register_recipe(CLI::App& app, Globals&) {
     if (pigments_path.empty() || target_path.empty())
       usage_error("recipe needs --pigments and --target (or the 'predict' subcommand)");
     if (local && database_path.empty()) usage_error("recipe: --local needs --database");
-    for (const char* name : {"--illuminant", "--reflectance-weight", "--translucency-weight"})
+    for (const char* name :
+         {"--illuminant", "--reflectance-weight", "--translucency-weight", "--profile-r0-mm"})
       if (sub->count(name) > 0 && !perceptual_flag)
         usage_error(std::string("recipe: ") + name + " needs --perceptual");
     // Options and the illuminant are checked before any work.

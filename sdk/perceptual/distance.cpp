@@ -109,6 +109,9 @@ PerceptualTarget prepare_target(const fit::ForwardModel& model, const Measuremen
     throw Error(ErrorCode::kNumerical,
                 "'" + m.sample + "': the extrapolated profiles have no positive value over eq. 3.20's range");
   t.white_scale_mm2 = 1.0 / peak;
+  for (std::size_t b = 0; b < m.bands.size(); ++b)
+    for (std::size_t i = 0; i < n; ++i)
+      t.profile_mean_mm2 += t.weight[i] * t.profile[b][i] / static_cast<double>(m.bands.size());
   t.rho_lab = colour.to_lab(t.rho);
   std::vector<double> v(m.bands.size());
   t.profile_lab.resize(n);
@@ -170,24 +173,51 @@ void perceptual_residuals(const fit::ForwardModel& model, const PerceptualTarget
     }
     return g;
   };
-  auto store = [&](std::size_t row, const std::vector<double>& dv_a, const std::vector<double>& dv_s) {
-    for (std::size_t b = 0; b < nb; ++b) {
-      if (d_albedo) d_albedo[row * nb + b] = grad[b] * dv_a[b];
-      if (d_sigma_t) d_sigma_t[row * nb + b] = grad[b] * dv_s[b];
-    }
-  };
   out[n] = residual(rho, t.rho_lab, std::sqrt(o.reflectance_weight), partials);
-  if (partials) store(n, rho_a, rho_s);
-  std::vector<double> v(nb), va(nb), vs(nb);
-  const double k = t.white_scale_mm2;
-  for (std::size_t i = 0; i < n; ++i) {
+  if (partials)
     for (std::size_t b = 0; b < nb; ++b) {
-      v[b] = k * prof[b][i];
-      if (partials) va[b] = k * prof_a[b][i], vs[b] = k * prof_s[b][i];
+      if (d_albedo) d_albedo[n * nb + b] = grad[b] * rho_a[b];
+      if (d_sigma_t) d_sigma_t[n * nb + b] = grad[b] * rho_s[b];
     }
+  // The replica's profiles are scaled to the target's mean level M̃ (as eq. 3.9 divides each profile
+  // by its mean): k_r = k M̃ / M, M = (1/bands) Σ_λ Σ_i w_i R^λ(r_i), so only shape and colour count.
+  double mean = 0.0;
+  std::vector<double> mean_a(nb, 0.0), mean_s(nb, 0.0);
+  for (std::size_t b = 0; b < nb; ++b)
+    for (std::size_t i = 0; i < n; ++i) {
+      mean += t.weight[i] * prof[b][i] / static_cast<double>(nb);
+      if (partials) {
+        mean_a[b] += t.weight[i] * prof_a[b][i] / static_cast<double>(nb);
+        mean_s[b] += t.weight[i] * prof_s[b][i] / static_cast<double>(nb);
+      }
+    }
+  if (!(mean > 0)) {  // no light at all: the largest distance a colour can have from each target colour
+    std::vector<double> black(nb, 0.0);
+    const Lab lab = colour.to_lab(black);
+    for (std::size_t i = 0; i < n; ++i) {
+      out[i] = std::sqrt(o.translucency_weight * t.weight[i]) * colour.delta_e(lab, t.profile_lab[i]);
+      if (partials)
+        for (std::size_t b = 0; b < nb; ++b) {
+          if (d_albedo) d_albedo[i * nb + b] = 0.0;
+          if (d_sigma_t) d_sigma_t[i * nb + b] = 0.0;
+        }
+    }
+    return;
+  }
+  const double k = t.white_scale_mm2 * t.profile_mean_mm2 / mean;
+  std::vector<double> v(nb);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t b = 0; b < nb; ++b) v[b] = k * prof[b][i];
     // eq. 3.20 as Σ_i w_i DE00(r_i)² (trapezoid rule, weights already / (r1 − r0))
     out[i] = residual(v, t.profile_lab[i], std::sqrt(o.translucency_weight * t.weight[i]), partials);
-    if (partials) store(i, va, vs);
+    if (!partials) continue;
+    // ∂v_b/∂α_c = k (δ_bc ∂R_b/∂α_c − R_b ∂M/∂α_c / M), the same for σt.
+    double gp = 0.0;
+    for (std::size_t b = 0; b < nb; ++b) gp += grad[b] * prof[b][i];
+    for (std::size_t c = 0; c < nb; ++c) {
+      if (d_albedo) d_albedo[i * nb + c] = k * (grad[c] * prof_a[c][i] - gp * mean_a[c] / mean);
+      if (d_sigma_t) d_sigma_t[i * nb + c] = k * (grad[c] * prof_s[c][i] - gp * mean_s[c] / mean);
+    }
   }
 }
 

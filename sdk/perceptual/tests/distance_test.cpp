@@ -168,7 +168,7 @@ TEST(PerceptualDistance, IsZeroAtTheTruthAndSumsItsWeightedParts) {
 }
 
 TEST(PerceptualDistance, TheProfileIntegralIsTheTrapezoidRuleOfTheSquaredDifference) {
-  // eq. 3.20 by hand on the prepared radii: Ẽ = Σ_i w_i DE(k R(r_i), k R̃(r_i))².
+  // eq. 3.20 by hand on the prepared radii: Ẽ = Σ_i w_i DE(k M̃/M R(r_i), k R̃(r_i))².
   Fixture f;
   f.options.samples = 7;
   f.options.profile_r0_mm = 0.5;
@@ -179,15 +179,22 @@ TEST(PerceptualDistance, TheProfileIntegralIsTheTrapezoidRuleOfTheSquaredDiffere
   EXPECT_DOUBLE_EQ(t.weight[0], 1.0 / 12);
   EXPECT_DOUBLE_EQ(t.weight[1], 1.0 / 6);
   const auto other = f.s.concentration_vector({{"white", 3e-3}, {"yellow", 4e-4}});
+  std::vector<std::vector<double>> prof(f.s.num_bands());
+  double mean = 0;
+  for (std::size_t b = 0; b < f.s.num_bands(); ++b) {
+    const fit::MixedParameters mp = f.s.mix(other, b);
+    prof[b] = optics::qd_disk_profile(mp.albedo(), mp.sigma_t_per_mm(), f.model.eta, 30.0, 0.5, t.r_mm);
+    for (std::size_t i = 0; i < t.r_mm.size(); ++i) mean += t.weight[i] * prof[b][i] / 3.0;
+  }
+  double target_mean = 0;
+  for (std::size_t b = 0; b < f.s.num_bands(); ++b)
+    for (std::size_t i = 0; i < t.r_mm.size(); ++i) target_mean += t.weight[i] * t.profile[b][i] / 3.0;
+  EXPECT_NEAR(t.profile_mean_mm2, target_mean, 1e-15);
   double expected = 0;
   for (std::size_t i = 0; i < t.r_mm.size(); ++i) {
     std::vector<double> v;
-    for (std::size_t b = 0; b < f.s.num_bands(); ++b) {
-      const fit::MixedParameters mp = f.s.mix(other, b);
-      const double p = optics::qd_disk_profile(mp.albedo(), mp.sigma_t_per_mm(), f.model.eta, 30.0, 0.5,
-                                               std::vector<double>{t.r_mm[i]})[0];
-      v.push_back(t.white_scale_mm2 * p);
-    }
+    for (std::size_t b = 0; b < f.s.num_bands(); ++b)
+      v.push_back(t.white_scale_mm2 * target_mean / mean * prof[b][i]);
     const double de = f.colour.delta_e(f.colour.to_lab(v), t.profile_lab[i]);
     expected += t.weight[i] * de * de;
   }

@@ -18,8 +18,12 @@
 //       largest end of the target's fit ranges) with trapezoid weights w_i / (r1 − r0).
 //     - The white level of the profile colours: every band's profile is scaled by one factor
 //       k = 1 / max_{λ,i} R̃_d^λ(r_i), so the target's brightest band at its brightest radius is 1 and
-//       its profile colours lie in [0, 1] like reflectances; the same k scales the replica's
-//       profiles, so their level counts as well as their shape. Lab at r_i is to_lab(k R(r_i)).
+//       its profile colours lie in [0, 1] like reflectances. A replica's profiles are scaled by
+//       k M̃ / M, M = (1/bands) Σ_λ Σ_i w_i R_d^λ(r_i) its mean level over bands and radii (M̃ the
+//       target's): as eq. 3.9 divides each profile by its mean μ, Ẽ compares the shape and the colour
+//       of the profiles, not their absolute level (ρ's term carries that). One factor for all bands
+//       keeps the bands' ratios, i.e. the colour. Lab at r_i is to_lab(k R̃(r_i)) for the target,
+//       to_lab(k M̃/M R(r_i)) for the replica; a replica with M = 0 is black at every radius.
 //   perceptual_distance(): for per-band reduced parameters (α, σt) of a replica (or a concentration
 //   vector under a pigment set), eq. 3.19:
 //       F̃ = w_r DE00(ρ, ρ̃)² + w_t Ẽ,   Ẽ = 1/(r1 − r0) ∫ DE00(R_d(r), R̃_d(r))² dr   (eq. 3.20)
@@ -80,6 +84,7 @@ struct PerceptualTarget {
   std::vector<std::vector<double>> profile;  // [band][radius] R̃_d, 1/mm² (extrapolated)
   std::vector<Lab> profile_lab;              // R̃_d(r_i) in Lab
   double white_scale_mm2 = 0.0;              // k, mm²
+  double profile_mean_mm2 = 0.0;             // M̃, 1/mm²
   double source_radius_mm = 0.0;             // 0: pencil beam; else the fibre disk (Measurement)
   optics::detail::DiskQuadrature disk;       // of r_mm over that disk (empty for a pencil beam)
   std::vector<double> fit_albedo, fit_sigma_t_per_mm;  // the unconstrained fit, per band
