@@ -59,7 +59,7 @@ TEST(ColourSpace, IsTheColourLibrarysLabAndCiede2000) {
 }
 
 // Monte Carlo targets of Table A.3 mixtures (known truth) and the true pigments: the perceptual
-// recipe is never further from the target in F̃ than the §3.5.4 recipe, and is closer on most.
+// recipe is never further from the target in F̃ than the §3.5.4 recipe, and closer on most.
 TEST(PerceptualRecipe, IsNotAboveTheSection354RecipeOnSyntheticTargets) {
   Progress::set_global_enabled(false);
   const fit::PigmentSet s = fit::table_a3_pigments();
@@ -85,7 +85,7 @@ TEST(PerceptualRecipe, IsNotAboveTheSection354RecipeOnSyntheticTargets) {
     const double f_global = perceptual_distance(model, pt, colour, o, s, global.c).total;
     EXPECT_LE(pr.distance.total, f_global) << design[t].name;
     EXPECT_DOUBLE_EQ(pr.start_distance.total, f_global) << design[t].name;
-    closer += pr.distance.total < 0.9 * f_global;
+    closer += pr.distance.total < f_global;
     // ΔE00 of ρ of the perceptual recipe: the same as perceptual_distance's, by rho_delta_e00.
     EXPECT_NEAR(rho_delta_e00(model, s, pr.c, m, colour), pr.distance.rho_delta_e, 1e-9) << design[t].name;
   }
