@@ -42,10 +42,11 @@ void register_bench_perceptual(CLI::App& app, Globals&) {
     OutputFiles written;
     written.folder(out, "--out");
     const perceptual::StudyResult r = perceptual::run_study(fit::table_a3_pigments(), o);
-    char weights[96];
+    char weights[160];
     std::snprintf(weights, sizeof weights,
-                  " --rho-weight %g --reflectance-weight %g --translucency-weight %g", o.rho_weight,
-                  o.perceptual.reflectance_weight, o.perceptual.translucency_weight);
+                  " --rho-weight %g --reflectance-weight %g --translucency-weight %g --profile-r0-mm %g",
+                  o.rho_weight, o.perceptual.reflectance_weight, o.perceptual.translucency_weight,
+                  o.perceptual.profile_r0_mm);
     const std::string command = "appfab bench perceptual --photons " + std::to_string(o.synth.photons) +
                                 " --targets " + std::to_string(o.targets) + " --seed " +
                                 std::to_string(o.synth.seed) + " --illuminant " + o.perceptual.illuminant +
