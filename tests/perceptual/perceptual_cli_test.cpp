@@ -86,7 +86,9 @@ TEST(PerceptualCli, BadOptionsAreClearErrors) {
   fails(files().recipe({"--perceptual", "--reflectance-weight", "0", "--translucency-weight", "0"}), 1,
         "both 0");
   fails(files().recipe({"--perceptual", "--translucency-weight", "nan"}), 2, "--translucency-weight");
+  fails(files().recipe({"--perceptual", "--profile-r0-mm", "-1"}), 1, "profile_r0_mm = -1");
   fails(files().recipe({"--illuminant", "D65"}), 2, "--illuminant needs --perceptual");
+  fails(files().recipe({"--profile-r0-mm", "0.9"}), 2, "--profile-r0-mm needs --perceptual");
 }
 
 }  // namespace
