@@ -16,9 +16,9 @@ namespace appfab::color {
 namespace {
 
 TEST(Whites, D65AndAFromTheCieTablesMatchCie15) {
-  // CIE 15:2004 Table T.3 (2° observer): D65 x 0.31272 y 0.32903, X 95.047 Z 108.883;
-  // A x 0.44757 y 0.40745, X 109.850 Z 35.585. Chromaticities to 2e-5: the table's 5 decimals
-  // and CIE 15's summation at 5 nm over 380–780 nm against ours at 1 nm over 360–830 nm (§7.1).
+  // CIE 15:2004, colorimetric data of the CIE illuminants (2° observer): D65 x 0.31272 y 0.32903, X 95.047 Z
+  // 108.883; A x 0.44757 y 0.40745, X 109.850 Z 35.585. Chromaticities to 2e-5: the table's 5 decimals and
+  // CIE 15's summation at 5 nm over 380–780 nm against ours at 1 nm over 360–830 nm.
   const Xyz d65 = white_point(illuminant("D65")), a = white_point(illuminant("A"));
   EXPECT_NEAR(d65.Y, 100.0, 1e-9);
   EXPECT_NEAR(d65.X, 95.047, 0.002);
@@ -39,7 +39,7 @@ TEST(Lab, WhiteIsL100AndMidGreyIsL50) {
   EXPECT_NEAR(l.L, 100.0, 1e-12);
   EXPECT_NEAR(l.a, 0.0, 1e-12);
   EXPECT_NEAR(l.b, 0.0, 1e-12);
-  // L* = 50 at Y/Yn = (66/116)³ (CIE 15:2004 eq. 8.1).
+  // L* = 50 at Y/Yn = (66/116)³ (the CIELAB definition, CIE 15:2004).
   const double t = std::pow(66.0 / 116.0, 3);
   EXPECT_NEAR(xyz_to_lab({w.X * t, w.Y * t, w.Z * t}, w).L, 50.0, 1e-12);
   // Below the cube-root branch: L* = κ Y/Yn = 903.2963 Y/Yn.
@@ -58,6 +58,25 @@ TEST(Lab, RoundTripsToXyzExactly) {
     EXPECT_NEAR(back.Y, c.Y, 1e-9);
     EXPECT_NEAR(back.Z, c.Z, 1e-9);
   }
+}
+
+TEST(Lab, SrgbPrimariesMatchPublishedValues) {
+  // Lindbloom's CIE calculator (brucelindbloom.com; the values most implementations test against):
+  // sRGB red, green, blue in CIELAB with the D65 white (95.047, 100, 108.883): (53.2408, 80.0925,
+  // 67.2032), (87.7347, −86.1827, 83.1793), (32.2970, 79.1875, −107.8602). Lindbloom's RGB→XYZ
+  // matrix has 7 decimals, IEC 61966-2-1's 4: the two differ by up to 0.017 (red a*), within 0.02.
+  const Xyz w{95.047, 100.0, 108.883};
+  const Lab r = xyz_to_lab(srgb_to_xyz({1, 0, 0}), w), g = xyz_to_lab(srgb_to_xyz({0, 1, 0}), w),
+            b = xyz_to_lab(srgb_to_xyz({0, 0, 1}), w);
+  EXPECT_NEAR(r.L, 53.2408, 0.02);
+  EXPECT_NEAR(r.a, 80.0925, 0.02);
+  EXPECT_NEAR(r.b, 67.2032, 0.02);
+  EXPECT_NEAR(g.L, 87.7347, 0.02);
+  EXPECT_NEAR(g.a, -86.1827, 0.02);
+  EXPECT_NEAR(g.b, 83.1793, 0.02);
+  EXPECT_NEAR(b.L, 32.2970, 0.02);
+  EXPECT_NEAR(b.a, 79.1875, 0.02);
+  EXPECT_NEAR(b.b, -107.8602, 0.02);
 }
 
 TEST(Xyy, RoundTripsAndRejectsBlack) {
@@ -93,7 +112,7 @@ TEST(Srgb, PrimariesAndWhiteAreThoseOfIec61966) {
 }
 
 TEST(Srgb, TransferFunctionPublishedValues) {
-  // IEC 61966-2-1 eq. (5): the two branches meet at 0.0031308 ↔ 0.04045.
+  // IEC 61966-2-1 transfer function: the two branches meet at 0.0031308 ↔ 0.04045.
   EXPECT_NEAR(srgb_encode(0.0031308), 0.040449936, 1e-8);
   EXPECT_NEAR(srgb_decode(0.04045), 0.0031308, 1e-7);
   EXPECT_NEAR(srgb_decode(0.5), 0.214041140, 1e-9);
@@ -131,6 +150,7 @@ TEST(Srgb, GamutClippingIsReported) {
   EXPECT_FALSE(g.clipped);
   EXPECT_EQ(g.excess, 0.0);
   EXPECT_EQ(g.rgb8[0], g.rgb8[2]);
+  EXPECT_THROW(xyz_to_srgb(Xyz{std::nan(""), 1, 1}), Error);
 }
 
 TEST(Bradford, MatchesLindbloomsD50ToD65Matrix) {
