@@ -181,15 +181,15 @@ void register_recipe(CLI::App& app, Globals&) {
     if (perceptual_flag) {
       // eq. 3.18 from the F recipe above (§3.5.4, or §3.6 with --local): LM never ends above its start.
       const perceptual::ColourSpace colour =
-          perceptual::colour_space(perceptual_options.illuminant, target.band_centres_nm());
+          perceptual::colour_space(perceptual_options.illuminant, target.band_centres_nm(), target.eta);
       const perceptual::PerceptualTarget pt =
           perceptual::prepare_target(model, target, tf, colour, perceptual_options);
       const perceptual::PerceptualRecipe pr =
           perceptual::optimise_perceptual(model, used, pt, colour, bt, result.c, mixture, perceptual_options);
       nlohmann::json delta_e = nlohmann::json::object();
       for (const std::string& ill : perceptual::report_illuminants(perceptual_options.illuminant))
-        delta_e[ill] = perceptual::rho_delta_e00(model, used, pr.c, target,
-                                                 perceptual::colour_space(ill, target.band_centres_nm()));
+        delta_e[ill] = perceptual::rho_delta_e00(
+            model, used, pr.c, target, perceptual::colour_space(ill, target.band_centres_nm(), target.eta));
       extra["perceptual"] = {{"illuminant", perceptual_options.illuminant},
                              {"reflectance_weight", perceptual_options.reflectance_weight},
                              {"translucency_weight", perceptual_options.translucency_weight},

@@ -1,9 +1,10 @@
 // The colour space of F̃ (spec §3.7.1, §3.10) on the colour library.
 #include "appfab/perceptual/colour_space.h"
 
-#include <Eigen/Dense>
 #include <algorithm>
+#include <memory>
 
+#include "appfab/color/band_colorimeter.h"
 #include "appfab/color/band_responses.h"
 #include "appfab/color/cie.h"
 #include "appfab/color/colorimetry.h"
@@ -13,6 +14,7 @@
 #include "appfab/color/srgb.h"
 #include "appfab/core/bands.h"
 #include "appfab/core/error.h"
+#include "appfab/recipe/color.h"
 
 namespace appfab::perceptual {
 
@@ -32,40 +34,26 @@ color::Spectrum named_illuminant(const std::string& name) {
 
 void check_illuminant(const std::string& name) { (void)named_illuminant(name); }
 
-ColourSpace colour_space(const std::string& illuminant, const std::vector<double>& band_centres_nm) {
+ColourSpace colour_space(const std::string& illuminant, const std::vector<double>& band_centres_nm,
+                         double eta) {
   const color::Spectrum spd = named_illuminant(illuminant);
-  const color::Reconstructor rec =
-      color::default_reconstructor(color::gaussian_band_responses(band_centres_nm));
-  const color::TristimulusWeights w = color::tristimulus_weights(spd, rec.wavelengths_nm());
-  // Reconstruction and the XYZ sum are both linear: XYZ = W (o + R v) = M v + m (§3.7.1).
-  Eigen::Matrix<double, 3, Eigen::Dynamic> wm(3, static_cast<Eigen::Index>(w.wx.size()));
-  for (std::size_t j = 0; j < w.wx.size(); ++j) {
-    const auto jj = static_cast<Eigen::Index>(j);
-    wm(0, jj) = w.wx[j], wm(1, jj) = w.wy[j], wm(2, jj) = w.wz[j];
-  }
-  const Eigen::Matrix<double, 3, Eigen::Dynamic> m = wm * rec.matrix();
-  const Eigen::Vector3d offset = wm * rec.offset();
-  const color::Xyz white = w.white;
-  const std::size_t nb = band_centres_nm.size();
-  auto xyz = [m, offset, nb](const std::vector<double>& v) {
-    if (v.size() != nb)
-      throw Error(ErrorCode::kInvalidArgument, "colour space: " + std::to_string(v.size()) +
-                                                   " band values for " + std::to_string(nb) + " bands");
-    Eigen::Vector3d x = offset;
-    for (std::size_t b = 0; b < nb; ++b) x += m.col(static_cast<Eigen::Index>(b)) * v[b];
-    return color::Xyz{x[0], x[1], x[2]};
-  };
+  // Band values are the ρ table's inside-to-inside reflectances; their colour is that of the diffuse
+  // reflectance seen from air, F_t(0) (1 − 2C1(1/η)) ρ, as for the colour of a recipe (recipe/color.h).
+  // Reconstruction and the XYZ sum are both linear: one 3 × bands affine map (color::BandColorimeter).
+  const auto meter = std::make_shared<const color::BandColorimeter>(
+      color::default_reconstructor(color::gaussian_band_responses(band_centres_nm)), spd,
+      recipe::RecipeColorModel::reflectance_per_rho(eta));
   ColourSpace c;
   c.illuminant = illuminant;
-  c.to_lab = [xyz, white](const std::vector<double>& v) {
-    const color::Lab lab = color::xyz_to_lab(xyz(v), white);
+  c.to_lab = [meter](const std::vector<double>& v) {
+    const color::Lab lab = meter->lab(v);
     return Lab{lab.L, lab.a, lab.b};
   };
   c.delta_e = [](const Lab& a, const Lab& b) {
     return color::ciede2000(color::Lab{a[0], a[1], a[2]}, color::Lab{b[0], b[1], b[2]});
   };
-  c.to_srgb = [xyz, white](const std::vector<double>& v) {
-    const color::SrgbColour s = color::xyz_to_srgb(xyz(v), white);
+  c.to_srgb = [meter](const std::vector<double>& v) {
+    const color::SrgbColour s = meter->srgb(v);
     return std::array<double, 3>{s.encoded.r, s.encoded.g, s.encoded.b};
   };
   return c;

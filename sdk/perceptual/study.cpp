@@ -79,9 +79,10 @@ StudyResult run_study(const fit::PigmentSet& truth, const StudyOptions& o) {
   const fit::PreparedDatabase prepared = fit::prepare_database(model, db, o.single);
   out.estimated = fit::fit_global_pigments(model, prepared, o.pigment_fit);
 
-  const ColourSpace colour = colour_space(o.perceptual.illuminant, truth.band_centres_nm);
+  const ColourSpace colour = colour_space(o.perceptual.illuminant, truth.band_centres_nm, o.synth.eta);
   std::map<std::string, ColourSpace> report;
-  for (const auto& ill : out.illuminants) report.emplace(ill, colour_space(ill, truth.band_centres_nm));
+  for (const auto& ill : out.illuminants)
+    report.emplace(ill, colour_space(ill, truth.band_centres_nm, o.synth.eta));
 
   Progress progress("global and perceptual recipes, replicas", targets.size());
   for (std::size_t t = 0; t < targets.size(); ++t) {
@@ -202,7 +203,7 @@ void write_study_report(const StudyResult& r, const StudyOptions& o, const std::
   write_file_atomic((std::filesystem::path(folder) / "perceptual.md").string(), md.str());
 
   // The swatches: 3 columns of 64 × 48 px with 8 px gaps, one row per target.
-  const ColourSpace colour = colour_space(chosen, r.truth.band_centres_nm);
+  const ColourSpace colour = colour_space(chosen, r.truth.band_centres_nm, o.synth.eta);
   require(static_cast<bool>(colour.to_srgb), "perceptual study: the colour space has no sRGB conversion");
   const int sw = 64, sh = 48, gap = 8;
   const int rows = static_cast<int>(r.targets.size());

@@ -33,7 +33,7 @@ struct Fixture {
     const auto t = design_targets(truth, 1, 9);
     target = synthesize(truth, truth.concentration_vector(t[0].concentrations), 30.0, "target", o);
     global = fit_global_pigments(model, prepare_database(model, db, SingleFitOptions{}), PigmentFitOptions{});
-    colour = perceptual::colour_space(options.illuminant, target.band_centres_nm());
+    colour = perceptual::colour_space(options.illuminant, target.band_centres_nm(), target.eta);
   }
 };
 Fixture& fixture() {

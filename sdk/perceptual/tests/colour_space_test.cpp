@@ -12,6 +12,7 @@
 #include "appfab/fit/synthetic.h"
 #include "appfab/perceptual/colour_space.h"
 #include "appfab/perceptual/recipe.h"
+#include "appfab/recipe/color.h"
 
 namespace appfab::perceptual {
 namespace {
@@ -40,9 +41,11 @@ TEST(ColourSpace, UnknownIlluminantsAndBadTemperaturesAreNamed) {
 TEST(ColourSpace, IsTheColourLibrarysLabAndCiede2000) {
   const std::vector<double> centres{465, 530, 630};
   const ColourSpace d65 = colour_space("D65", centres);
-  // A flat band vector is (nearly) a grey: a* and b* small, L* of its Y (Munsell-trained basis).
+  // A flat band vector is (nearly) a grey: a* and b* small, L* of its Y (Munsell-trained basis), the
+  // reflectance seen from air being F_t(0) (1 − 2C1(1/η)) ρ.
   const Lab grey = d65.to_lab({0.5, 0.5, 0.5});
-  EXPECT_NEAR(grey[0], 116 * std::cbrt(0.5) - 16, 3.0);
+  const double seen = recipe::RecipeColorModel::reflectance_per_rho(1.41) * 0.5;
+  EXPECT_NEAR(grey[0], 116 * std::cbrt(seen) - 16, 1.5);
   EXPECT_LT(std::hypot(grey[1], grey[2]), 5.0);
   // Affine in the band values (reconstruction and the XYZ sum are linear): brighter red band, redder.
   const Lab reddish = d65.to_lab({0.3, 0.3, 0.7});
@@ -52,6 +55,13 @@ TEST(ColourSpace, IsTheColourLibrarysLabAndCiede2000) {
   // The same reflectances look different under another illuminant.
   const ColourSpace a = colour_space("A", centres);
   EXPECT_GT(std::abs(a.to_lab({0.3, 0.3, 0.7})[1] - reddish[1]), 0.5);
+  // The colour of a ρ vector is the colour library's colour of a recipe's ρ (recipe/color.h).
+  const fit::PigmentSet s = fit::table_a3_pigments();
+  const fit::ForwardModel model;
+  const auto p_lab = recipe::RecipeColorModel::with_defaults(s, model, "D65").lab_from_rho({0.3, 0.3, 0.7});
+  EXPECT_NEAR(reddish[0], p_lab.L, 1e-9);
+  EXPECT_NEAR(reddish[1], p_lab.a, 1e-9);
+  EXPECT_NEAR(reddish[2], p_lab.b, 1e-9);
   const auto rgb = d65.to_srgb({0.5, 0.5, 0.5});
   for (double x : rgb) EXPECT_NEAR(x, rgb[0], 0.05);
   EXPECT_EQ(report_illuminants("planck:4700"), (std::vector<std::string>{"D65", "A", "planck:4700"}));

@@ -5,11 +5,14 @@
 // Contract
 //   check_illuminant(name): Error(kInvalidArgument) naming it unless it is "D65", "A" or
 //   "planck:<kelvin>" with a temperature > 0 (the colour library's parser decides).
-//   colour_space(name, band_centres_nm): to_lab(v) reconstructs the spectrum of the band values v
-//   (one per centre, in the order given) with the colour library's default reconstruction, and
-//   returns its CIELAB under the illuminant (CIE 1931 2° observer, white = the perfect diffuser under
-//   the same illuminant); delta_e is CIEDE2000 (Sharma, Wu, Dalal 2005). Values outside [0, 1] are
-//   converted as they stand (the profile colours of eq. 3.20 may exceed the white level).
+//   colour_space(name, band_centres_nm, eta): band values v are the ρ table's inside-to-inside
+//   reflectances (a measurement's ρ̄, a recipe's ρ); their colour is that of the diffuse reflectance
+//   seen from air, F_t(0) (1 − 2C1(1/η)) v (recipe::RecipeColorModel::reflectance_per_rho, 0.895 at
+//   η = 1.41), as for the colour of a recipe. to_lab(v) reconstructs that spectrum (one value per
+//   centre, in the order given; Gaussian bands and the colour library's default reconstruction,
+//   color::BandColorimeter) and returns its CIELAB under the illuminant (CIE 1931 2° observer, white = the
+//   perfect diffuser under the same illuminant); delta_e is CIEDE2000 (Sharma, Wu, Dalal 2005). Values
+//   outside [0, 1] are converted as they stand (the profile colours of eq. 3.20 may exceed the white level).
 //   report_illuminants(chosen): "D65", "A" and `chosen`, each once, in that order — the illuminants
 //   a perceptual recipe reports ΔE00 of ρ under.
 //   rho_delta_e00(): DE00 between the ρ a recipe (full concentration vector c under `pigments`)
@@ -30,7 +33,8 @@ namespace appfab::perceptual {
 
 void check_illuminant(const std::string& name);
 
-ColourSpace colour_space(const std::string& illuminant, const std::vector<double>& band_centres_nm);
+ColourSpace colour_space(const std::string& illuminant, const std::vector<double>& band_centres_nm,
+                         double eta = 1.41);
 
 std::vector<std::string> report_illuminants(const std::string& chosen);
 
