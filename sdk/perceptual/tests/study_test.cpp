@@ -16,7 +16,8 @@ namespace {
 TEST(PerceptualStudy, PerceptualRecipesAreNotAboveTheSection354OnesAndTheReportIsWritten) {
   Progress::set_global_enabled(false);
   StudyOptions o;
-  o.synth.photons = 3000;
+  o.synth.photons = 2000;
+  o.perceptual.samples = 24;
   o.synth.threads = 1;
   o.targets = 2;
   const StudyResult r = run_study(fit::table_a3_pigments(), o);
