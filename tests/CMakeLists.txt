@@ -87,3 +87,8 @@ target_compile_definitions(bad_numbers_cli_tests PRIVATE APPFAB_TEST_DATA_DIR="$
 appfab_add_test(color_cli_tests SOURCES color/color_cli_test.cpp
   LIBS appfab_test_support appfab::recipe appfab::camera appfab::io nlohmann_json::nlohmann_json)
 add_dependencies(color_cli_tests appfab)
+
+# appfab recipe --perceptual (spec §3.10): both distances, ΔE00 under three illuminants, bad options.
+appfab_add_test(perceptual_cli_tests SOURCES perceptual/perceptual_cli_test.cpp
+  LIBS appfab_test_support appfab::io nlohmann_json::nlohmann_json)
+add_dependencies(perceptual_cli_tests appfab)

@@ -42,5 +42,9 @@ target_link_libraries(appfab PRIVATE appfab::lens appfab::mesh)
 target_sources(appfab PRIVATE cmd_color.cpp)
 target_link_libraries(appfab PRIVATE appfab::color appfab::recipe appfab::camera)
 
+# recipe --perceptual, bench perceptual (spec §3.10).
+target_sources(appfab PRIVATE cmd_perceptual.cpp)
+target_link_libraries(appfab PRIVATE appfab::perceptual)
+
 # glog (Ceres' logger): main() keeps it quiet below FATAL; the fitters report failures as appfab::Error.
 target_link_libraries(appfab PRIVATE glog::glog)
