@@ -262,11 +262,7 @@ Profile extract_profile(const capture::HdrImage& hdr, const camera::DeviceGeomet
 }
 
 void FitRangeOptions::validate() const {
-  require(tolerance > 0, "FitRangeOptions.tolerance", tolerance, "must be > 0");
-  require(noise_k >= 0, "FitRangeOptions.noise_k", noise_k, "must be >= 0");
-  require(min_snr > 0, "FitRangeOptions.min_snr", min_snr, "must be > 0");
-  require(min_points >= 3, "FitRangeOptions.min_points", min_points, "must be >= 3");
-  require(min_length_mm > 0, "FitRangeOptions.min_length_mm", min_length_mm, "must be > 0");
+  rule.validate();
   if (override_mm) {
     require((*override_mm)[0] >= 0 && (*override_mm)[0] < (*override_mm)[1], "FitRangeOptions.override_mm[0]",
             (*override_mm)[0], "must be >= 0 and < override_mm[1]");
@@ -275,65 +271,14 @@ void FitRangeOptions::validate() const {
 
 FitRange find_fit_range(const Profile& p, const FitRangeOptions& o) {
   o.validate();
-  require(p.r_mm.size() == p.value.size() && p.r_mm.size() == p.sigma.size(),
-          "find_fit_range: r_mm, value and sigma differ in length");
-  FitRange out;
   if (o.override_mm) {
+    FitRange out;
     out.found = true;
     out.range_mm = *o.override_mm;
     out.source = "override";
     return out;
   }
-  // Usable points: from the first visible pixel while the signal stands above the noise.
-  std::size_t n = 0;
-  while (n < p.value.size() && p.value[n] > o.min_snr * p.sigma[n] && p.value[n] > 0) ++n;
-  std::vector<double> x(p.r_mm.begin(), p.r_mm.begin() + static_cast<std::ptrdiff_t>(n)), y(n), sy(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    y[i] = std::log(p.r_mm[i] * p.value[i]);  // eq. 3.8: log(r R_d) is linear in r
-    sy[i] = p.sigma[i] / p.value[i];
-  }
-  std::size_t lo = 0, hi = n;  // [lo, hi)
-  auto length_ok = [&] {
-    return hi - lo >= static_cast<std::size_t>(o.min_points) && x[hi - 1] - x[lo] >= o.min_length_mm;
-  };
-  while (hi > lo && length_ok()) {
-    // Weighted least-squares line through (x, y) on [lo, hi).
-    double sw = 0, sx = 0, sy_ = 0, sxx = 0, sxy = 0;
-    for (std::size_t i = lo; i < hi; ++i) {
-      const double w = 1 / (sy[i] * sy[i] + 1e-12);
-      sw += w, sx += w * x[i], sy_ += w * y[i], sxx += w * x[i] * x[i], sxy += w * x[i] * y[i];
-    }
-    const double det = sw * sxx - sx * sx;
-    if (!(det > 0)) break;
-    const double slope = (sw * sxy - sx * sy_) / det, icpt = (sy_ - slope * sx) / sw;
-    double worst = 0, max_res = 0;
-    for (std::size_t i = lo; i < hi; ++i) {
-      const double res = std::abs(y[i] - (icpt + slope * x[i]));
-      worst = std::max(worst, res / (o.tolerance + o.noise_k * sy[i]));
-      max_res = std::max(max_res, res);
-    }
-    if (worst <= 1) {
-      out.found = true;
-      out.range_mm = {x[lo], x[hi - 1]};
-      out.source = "auto";
-      out.slope_per_mm = slope;
-      out.max_residual = max_res;
-      return out;
-    }
-    const double r_lo = std::abs(y[lo] - (icpt + slope * x[lo])) / (o.tolerance + o.noise_k * sy[lo]);
-    const double r_hi =
-        std::abs(y[hi - 1] - (icpt + slope * x[hi - 1])) / (o.tolerance + o.noise_k * sy[hi - 1]);
-    if (r_lo >= r_hi) {
-      ++lo;
-    } else {
-      --hi;
-    }
-  }
-  out.source = n < static_cast<std::size_t>(o.min_points)
-                   ? "no fitting range: only " + std::to_string(n) + " profile points above the noise"
-                   : "no fitting range: log(r R) is not straight within tolerance over >= " +
-                         std::to_string(o.min_points) + " points";
-  return out;
+  return optics::find_fit_range(p.r_mm, p.value, p.sigma, o.rule);
 }
 
 }  // namespace appfab::calibration

@@ -58,13 +58,6 @@ void parameter_sigmas(const ForwardModel& model, const BandTarget& target, const
 
 }  // namespace
 
-void FitRangeOptions::validate() const {
-  require(snr_min >= 0, "snr_min", snr_min, "must be >= 0");
-  require(line_tolerance > 0, "line_tolerance", line_tolerance, "must be > 0");
-  require(min_samples >= 3, "min_samples", min_samples, "must be >= 3");
-  require(min_length_mm > 0, "min_length_mm", min_length_mm, "must be > 0");
-}
-
 void SingleFitOptions::validate() const {
   range.validate();
   require(init_iterations >= 1 && init_iterations <= 50, "init_iterations", init_iterations,
@@ -95,64 +88,18 @@ LineFit fit_line(const std::vector<double>& x, const std::vector<double>& y) {
   return f;
 }
 
-std::array<double, 2> find_fit_range(const BandMeasurement& band, const FitRangeOptions& o) {
+std::array<double, 2> find_fit_range(const BandMeasurement& band, const FitRangeOptions& o, bool* found) {
   o.validate();
+  if (found) *found = true;
   if (band.fit_range_mm) return *band.fit_range_mm;
-  std::vector<double> x, y;
-  for (std::size_t i = 0; i < band.r_mm.size(); ++i) {
-    if (!(band.profile[i] > 0) || band.r_mm[i] <= 0) continue;
-    if (band.profile[i] < o.snr_min * band.profile_sigma[i]) continue;
-    x.push_back(band.r_mm[i]);
-    y.push_back(std::log(band.r_mm[i] * band.profile[i]));  // eq. 3.8: log(r R) is linear in r
-  }
-  std::ostringstream why;
-  if (static_cast<int>(x.size()) < o.min_samples) {
-    why << "band " << band.centre_nm << " nm: only " << x.size() << " usable profile samples (need "
-        << o.min_samples << ")";
+  const optics::FitRange r = optics::find_fit_range(band.r_mm, band.profile, band.profile_sigma, o);
+  if (r.samples == 0) {
+    std::ostringstream why;
+    why << "band " << band.centre_nm << " nm: " << r.source;
     throw Error(ErrorCode::kInvalidArgument, why.str());
   }
-  // Shrink [lo, hi) one end sample at a time. Each step needs the least-squares line of the window
-  // and its RMS: running sums of the window, shifted by a reference sample (x0, y0) so they stay
-  // well conditioned, updated in O(1) per dropped sample and recomputed from scratch whenever the
-  // window has halved since the last recomputation (O(n) in all; the same line as fit_line to
-  // rounding, ~1e-12 relative).
-  std::size_t lo = 0, hi = x.size();  // [lo, hi)
-  double x0 = 0, y0 = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
-  std::size_t recomputed_width = 0;
-  auto accumulate = [&](std::size_t i, double sign) {
-    const double u = x[i] - x0, v = y[i] - y0;
-    sx += sign * u, sy += sign * v, sxx += sign * u * u, sxy += sign * u * v, syy += sign * v * v;
-  };
-  auto recompute = [&] {
-    const std::size_t mid = lo + (hi - lo) / 2;
-    x0 = x[mid], y0 = y[mid];
-    sx = sy = sxx = sxy = syy = 0;
-    for (std::size_t i = lo; i < hi; ++i) accumulate(i, 1.0);
-    recomputed_width = hi - lo;
-  };
-  recompute();
-  while (true) {
-    if (2 * (hi - lo) <= recomputed_width) recompute();
-    const double n = static_cast<double>(hi - lo);
-    const double mx = sx / n, my = sy / n;
-    const double cxx = sxx - n * mx * mx, cxy = sxy - n * mx * my, cyy = syy - n * my * my;
-    require(cxx > 0, "fit_line: all x are equal");
-    const double slope = cxy / cxx, intercept = my - slope * mx;  // in the shifted coordinates
-    const double rms = std::sqrt(std::max(0.0, cyy - slope * cxy) / n);
-    if (rms <= o.line_tolerance) break;
-    const bool can_shrink = static_cast<int>(hi - lo) > o.min_samples &&
-                            std::min(x[hi - 1] - x[lo + 1], x[hi - 2] - x[lo]) >= o.min_length_mm;
-    if (!can_shrink) break;
-    auto deviation = [&](std::size_t i) { return std::abs((y[i] - y0) - (intercept + slope * (x[i] - x0))); };
-    if (deviation(lo) >= deviation(hi - 1)) {
-      accumulate(lo, -1.0);
-      ++lo;
-    } else {
-      --hi;
-      accumulate(hi, -1.0);
-    }
-  }
-  return {x[lo], x[hi - 1]};
+  if (found) *found = r.found;
+  return r.range_mm;
 }
 
 std::array<double, 2> initial_guess(const ForwardModel& model, const Measurement& m, std::size_t band,
@@ -196,7 +143,7 @@ MaterialFit fit_material(const ForwardModel& model, const Measurement& m, const 
   parallel_for(m.bands.size(), o.threads, [&](std::size_t b) {  // bands are independent
     BandFit f;
     f.centre_nm = m.bands[b].centre_nm;
-    f.range_mm = find_fit_range(m.bands[b], o.range);
+    f.range_mm = find_fit_range(m.bands[b], o.range, &f.range_found);
     const BandTarget target = make_band_target(m, b, f.range_mm, "'" + m.sample + "'");
     const auto x0 = initial_guess(model, m, b, f.range_mm, o.init_iterations);
     f.initial_albedo = x0[0];

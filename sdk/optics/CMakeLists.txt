@@ -1,5 +1,5 @@
 appfab_add_library(optics
-  SOURCES gauss_legendre.cpp fresnel.cpp qd.cpp mc.cpp rte_slab.cpp rho_table.cpp validation.cpp
+  SOURCES gauss_legendre.cpp fresnel.cpp fit_range.cpp qd.cpp mc.cpp rte_slab.cpp rho_table.cpp validation.cpp
   PUBLIC_LIBS appfab::core appfab::io Ceres::ceres Eigen3::Eigen nlohmann_json::nlohmann_json)
 
 appfab_add_test(optics_tests

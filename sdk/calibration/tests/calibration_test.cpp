@@ -153,27 +153,29 @@ TEST(Profile, ScanLineIsMeasuredFromTheFibreCentre) {
 }
 
 TEST(FitRange, ShrinksToTheStraightPartOfLogRR) {
-  // log(r R) straight for r >> 1 (eq. 3.8); a near-field excess below ~1.8 mm and a noise floor
-  // (sigma constant) that takes over near r = 8.3 mm.
+  // log(r R) straight for r >> 1 (eq. 3.8); a near-field excess log(1 + 2 e^{-r/0.6}) (0.36 at the
+  // first sample, 0.1 at 1.9 mm) and a noise floor (sigma constant) that takes over near r = 6.7 mm.
   Profile p;
   const double floor = 1e-6;
   for (double r = 0.925; r < 20; r += 0.05) {
-    const double v = 0.1 * std::exp(-1.2 * r) / r * (1 + 2.0 * std::exp(-r / 0.3));
+    const double v = 0.1 * std::exp(-1.2 * r) / r * (1 + 2.0 * std::exp(-r / 0.6));
     p.r_mm.push_back(r);
     p.value.push_back(v);
     p.sigma.push_back(0.002 * v + floor);
   }
-  FitRangeOptions o;
+  FitRangeOptions o;  // the shared rule (optics/fit_range.h) with its defaults
   const FitRange fr = find_fit_range(p, o);
   ASSERT_TRUE(fr.found) << fr.source;
   EXPECT_EQ(fr.source, "auto");
-  // The line through the range may sit up to one allowance (tolerance + 3 sigma_log = 0.036) above
-  // the straight asymptote, so the excess log(1 + 2 e^{-r/0.3}) at r0 stays below two allowances:
-  // r0 > 0.3 ln(2/(e^0.072 - 1)) = 0.99 mm; the points below it (from 0.925 mm) are dropped.
-  EXPECT_GT(fr.range_mm[0], 0.99);
-  EXPECT_LT(fr.range_mm[0], 2.2);
-  // Usable while value > 5 sigma: 0.1 e^{-1.2 r}/r > 5e-6 ⇒ r < 7.6 mm.
-  EXPECT_LT(fr.range_mm[1], 7.65);
+  // The ends of the window lie within max_end_deviation = 2 allowances (≈ 2 × tolerance 0.05 here,
+  // sigma_log 0.002) of the line, and its RMS within one: the excess's steep start is dropped.
+  EXPECT_GT(fr.range_mm[0], 1.2);
+  EXPECT_LT(fr.range_mm[0], 2.5);
+  EXPECT_LE(fr.rms, 1.0);
+  EXPECT_LE(fr.max_residual, 2 * 0.0501);
+  // Usable while value > 5 sigma: 0.1 e^{-1.2 r}/r · 0.99 > 5e-6 ⇒ r < 6.7 mm; the noisy tail
+  // (sigma_log up to 0.2) is kept, its scatter being explained by the noise.
+  EXPECT_LT(fr.range_mm[1], 6.75);
   EXPECT_GT(fr.range_mm[1], 6.0);
   EXPECT_NEAR(fr.slope_per_mm, -1.2, 0.05);
   o.override_mm = std::array<double, 2>{2.0, 5.0};

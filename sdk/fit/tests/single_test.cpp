@@ -64,27 +64,40 @@ TEST(Single, FitRangeShrinksAwayFromAGlitch) {
   EXPECT_EQ(find_fit_range(b, FitRangeOptions{})[0], 3.0);
 }
 
-// The fit-range rule as it was first written (one fit_line per shrinking step, O(n^2)): the O(n)
-// find_fit_range must choose the same interval.
+// The fit-range rule written directly (a weighted least-squares line refitted at every shrinking
+// step, O(n^2); optics/fit_range.h): the O(n) find_fit_range must choose the same interval.
 std::array<double, 2> quadratic_fit_range(const BandMeasurement& band, const FitRangeOptions& o) {
-  std::vector<double> x, y;
-  for (std::size_t i = 0; i < band.r_mm.size(); ++i) {
-    if (!(band.profile[i] > 0) || band.r_mm[i] <= 0) continue;
-    if (band.profile[i] < o.snr_min * band.profile_sigma[i]) continue;
+  std::vector<double> x, y, w;
+  std::size_t i = 0;
+  auto usable = [&](std::size_t k) {
+    return band.r_mm[k] > 0 && band.profile[k] > 0 && band.profile[k] > o.min_snr * band.profile_sigma[k];
+  };
+  while (i < band.r_mm.size() && !usable(i)) ++i;
+  for (; i < band.r_mm.size() && usable(i); ++i) {
+    const double s_log = o.noise_k * band.profile_sigma[i] / band.profile[i];
     x.push_back(band.r_mm[i]);
     y.push_back(std::log(band.r_mm[i] * band.profile[i]));
+    w.push_back(1 / (o.tolerance * o.tolerance + s_log * s_log));
   }
   std::size_t lo = 0, hi = x.size();
   while (true) {
-    const std::vector<double> xs(x.begin() + lo, x.begin() + hi), ys(y.begin() + lo, y.begin() + hi);
-    const LineFit f = fit_line(xs, ys);
-    if (f.rms <= o.line_tolerance) break;
-    const bool can_shrink = static_cast<int>(hi - lo) > o.min_samples &&
-                            std::min(x[hi - 1] - x[lo + 1], x[hi - 2] - x[lo]) >= o.min_length_mm;
-    if (!can_shrink) break;
-    const double e_lo = std::abs(ys.front() - (f.intercept + f.slope * xs.front()));
-    const double e_hi = std::abs(ys.back() - (f.intercept + f.slope * xs.back()));
-    if (e_lo >= e_hi)
+    double sw = 0, sx = 0, sy = 0;
+    for (std::size_t k = lo; k < hi; ++k) sw += w[k], sx += w[k] * x[k], sy += w[k] * y[k];
+    const double mx = sx / sw, my = sy / sw;
+    double sxx = 0, sxy = 0;
+    for (std::size_t k = lo; k < hi; ++k)
+      sxx += w[k] * (x[k] - mx) * (x[k] - mx), sxy += w[k] * (x[k] - mx) * (y[k] - my);
+    const double slope = sxy / sxx;
+    auto dev = [&](std::size_t k) { return std::abs(y[k] - my - slope * (x[k] - mx)) * std::sqrt(w[k]); };
+    double q = 0;
+    for (std::size_t k = lo; k < hi; ++k) q += dev(k) * dev(k);
+    if (std::sqrt(q / static_cast<double>(hi - lo)) <= 1 &&
+        std::max(dev(lo), dev(hi - 1)) <= o.max_end_deviation)
+      break;
+    const bool drop_lo = dev(lo) >= dev(hi - 1);
+    const double length_after = drop_lo ? x[hi - 1] - x[lo + 1] : x[hi - 2] - x[lo];
+    if (hi - lo - 1 < static_cast<std::size_t>(o.min_samples) || length_after < o.min_length_mm) break;
+    if (drop_lo)
       ++lo;
     else
       --hi;
@@ -111,7 +124,7 @@ TEST(Single, FitRangeIsTheSameAsTheQuadraticRule) {
     for (BandMeasurement b : m.bands) {
       for (double tol : {0.01, 0.05, 0.2}) {
         FitRangeOptions o;
-        o.line_tolerance = tol;
+        o.tolerance = tol;
         EXPECT_EQ(find_fit_range(b, o), quadratic_fit_range(b, o))
             << m.sample << " " << b.centre_nm << " " << tol;
         ++compared;

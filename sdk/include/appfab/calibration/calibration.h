@@ -15,10 +15,8 @@
 //     profile_r_mm), value = rate / (s^λ · K^λ · power_ratio_mm2^λ) in 1/mm² relative to the
 //     calibrated incident power, with K^λ = L_c^λ / ρ_c^λ the rate of an ideal white Lambertian
 //     reflector under the 45° LED. sigma from the HDR noise model through the same scale.
-//   - Fitting range (Fig. 3.5, §3.5.2): the interval [r0, r1] over which log(r R̄_d) is a straight
-//     line within tolerance, found by shrinking the usable range (value > min_snr · sigma, from the
-//     first visible pixel) one end at a time, always dropping the end with the larger normalised
-//     residual; an explicit override wins.
+//   - Fitting range (Fig. 3.5, §3.5.2): optics::find_fit_range (optics/fit_range.h, the one rule and
+//     its defaults, shared with the fitter) over the profile; an explicit override wins.
 //   Errors: Error(kInvalidArgument) for bad options or mismatched sizes; Error(kNumerical) when a
 //   region is clipped in every exposure or a radiance is not positive (saturated or dark patch);
 //   Error(kFormat) naming the file/field for malformed calibration files;
@@ -34,6 +32,7 @@
 
 #include "appfab/camera/device_geometry.h"
 #include "appfab/capture/hdr.h"
+#include "appfab/optics/fit_range.h"
 
 namespace appfab::calibration {
 
@@ -102,22 +101,13 @@ Profile extract_profile(const capture::HdrImage& hdr, const camera::DeviceGeomet
                         double scale);
 
 struct FitRangeOptions {
-  double tolerance = 0.03;  // allowed |log residual| beyond the noise (natural log units)
-  double noise_k = 3.0;     // residual allowance per point: tolerance + noise_k · sigma_log
-  double min_snr = 5.0;     // usable points: value > min_snr · sigma
-  int min_points = 10;
-  double min_length_mm = 1.0;
+  optics::FitRangeOptions rule;                      // optics/fit_range.h
   std::optional<std::array<double, 2>> override_mm;  // manual [r0, r1]
   void validate() const;
 };
 
-struct FitRange {
-  bool found = false;
-  std::array<double, 2> range_mm{0, 0};
-  std::string source;       // "auto", "override", or why none was found
-  double slope_per_mm = 0;  // of log(r R̄_d) over the range (≈ −sqrt(σ_a/D), eq. 3.8)
-  double max_residual = 0;
-};
+// found, range_mm, source ("auto", "override", or why none was found), slope_per_mm, ...
+using FitRange = optics::FitRange;
 
 FitRange find_fit_range(const Profile& profile, const FitRangeOptions& options);
 

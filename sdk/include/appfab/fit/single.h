@@ -2,11 +2,11 @@
 // minimise F of eq. 3.7 for one Measurement; the fitting interval; the confidence z of eq. 3.10.
 //
 // Contract
-//   find_fit_range(): the interval [r0, r1] of eq. 3.9. Starting from every profile sample with a
-//   positive value above snr_min · sigma, fit a line to log(r R̄_d(r)) against r (the asymptote of
-//   eq. 3.8) and, while the RMS deviation exceeds line_tolerance (natural-log units), drop the end
-//   sample (first or last) with the larger deviation, keeping at least min_samples and min_length_mm.
-//   A band's fit_range_mm (manual override, §3.5.2) is used as given.
+//   find_fit_range(): the interval [r0, r1] of eq. 3.9: a band's fit_range_mm (the manual override of
+//   §3.5.2, or the range appfab measure stored) as given, else optics::find_fit_range over the band's
+//   profile (optics/fit_range.h: the rule, its defaults and why, shared with the calibration
+//   pipeline). Where the line does not fit within tolerance at the shortest window allowed, that
+//   window is used (the fit can still go on; BandFit::range_found says so).
 //   initial_guess(): α from ρ(α, σt d) = ρ̄ with d = ∞, σt from the slope s = −√(σa/D) of that line
 //   (D = 1/(3σt), so σt = |s| / √(3(1 − α))), then init_iterations − 1 more rounds with the measured d.
 //   fit_material(): Levenberg–Marquardt (Ceres) on eq. 3.7 from the initial guess, with bounds
@@ -27,16 +27,12 @@
 
 #include "appfab/fit/forward.h"
 #include "appfab/io/measurement.h"
+#include "appfab/optics/fit_range.h"
 
 namespace appfab::fit {
 
-struct FitRangeOptions {
-  double snr_min = 3.0;          // samples with value < snr_min · sigma are noise, not profile
-  double line_tolerance = 0.05;  // RMS of log(r R) about the line, natural-log units
-  int min_samples = 8;
-  double min_length_mm = 2.0;
-  void validate() const;
-};
+// The one §3.5.2 fitting-range rule (optics/fit_range.h), as the fitter's options.
+using FitRangeOptions = optics::FitRangeOptions;
 
 struct LineFit {
   double slope = 0.0, intercept = 0.0, rms = 0.0;
@@ -44,7 +40,10 @@ struct LineFit {
 // Least-squares line y = intercept + slope x; Error(kInvalidArgument) for fewer than 2 points.
 LineFit fit_line(const std::vector<double>& x, const std::vector<double>& y);
 
-std::array<double, 2> find_fit_range(const BandMeasurement& band, const FitRangeOptions& options);
+// Error(kInvalidArgument) naming the band when it has fewer than options.min_samples usable samples.
+// found (optional) tells whether the window met the tolerance (true for a stored range).
+std::array<double, 2> find_fit_range(const BandMeasurement& band, const FitRangeOptions& options,
+                                     bool* found = nullptr);
 
 struct SingleFitOptions {
   FitRangeOptions range;
@@ -67,6 +66,7 @@ struct BandFit {
   double albedo_sigma = 0.0, sigma_t_sigma_per_mm = 0.0;
   Distance residual;
   std::array<double, 2> range_mm{0, 0};
+  bool range_found = true;  // false: the line rule was not met at the shortest window (see find_fit_range)
   int iterations = 0;
   std::string termination;
 };
