@@ -3,7 +3,7 @@ appfab_add_library(optics
   PUBLIC_LIBS appfab::core appfab::io Ceres::ceres Eigen3::Eigen nlohmann_json::nlohmann_json)
 
 appfab_add_test(optics_tests
-  SOURCES tests/fresnel_test.cpp tests/qd_test.cpp tests/mc_test.cpp tests/rte_test.cpp tests/rho_table_test.cpp
+  SOURCES tests/fresnel_test.cpp tests/fit_range_test.cpp tests/qd_test.cpp tests/mc_test.cpp tests/rte_test.cpp tests/rho_table_test.cpp
   LIBS appfab::optics appfab::io)
 
 # The `appfab optics` command line, end to end (needs the appfab executable and the test support library).

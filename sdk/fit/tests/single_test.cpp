@@ -265,30 +265,43 @@ TEST(Single, DenseSampleUnderTheFibreFitsItsMeanFreePathWithin3Percent) {
     EXPECT_GT(pencil.bands[b].sigma_t_per_mm, f.bands[b].sigma_t_per_mm * 1.02) << s.band_centres_nm[b];
 }
 
-// A thin slab leaves 1 − α poorly determined (the profile's decay is set by the thickness more than
-// by absorption): the fit says so through albedo_sigma, and its error is within a few of them.
-TEST(Single, ThinSlabReportsHowPoorlyTheAlbedoIsDetermined) {
+// A 5 mm slab of a white sample (α = 0.999, σt 2.2 /mm, MC with 2·10⁵ photons, the virtual bench's
+// default): the profile's decay is set by the thickness more than by absorption, so 1 − α rests on a
+// long, well-measured profile. The fit range used to shrink to 2 mm far out on the noisy tail (the
+// rule was blind to the samples' noise: 7.4–9.5 and 5.3–9.2 mm here, 1 − α off by +13 % and −16 %);
+// the noise-aware rule keeps ~11 mm, 1 − α within 10 % and the mfp within 3 %. The reported 1σ
+// (albedo_sigma) says the data allow it, and that the thin slab determines 1 − α worse than a
+// 30 mm one.
+TEST(Single, ThinSlabFitsItsAlbedoWithin10PercentWhereTheDataAllow) {
   PigmentSet s;
   s.components = {"white", "base"};
   s.band_centres_nm = {650};
   s.sigma_s_per_mm = {{2197.8}, {0}};  // at c = 0.001: σt 2.2 /mm, α = 0.999
   s.sigma_a_per_mm = {{2.2}, {0}};
-  SynthOptions so;
-  so.photons = 30000;
-  so.seed = 5;
   const ForwardModel model;
-  double rel[2] = {0, 0};
-  int k = 0;
-  for (double d : {5.0, 30.0}) {
-    const Measurement m = synthesize(s, {0.001, 0.999}, d, "white", so);
+  double rel_thin = 0;
+  for (std::uint64_t seed : {5, 7}) {
+    SynthOptions so;
+    so.photons = 200000;
+    so.seed = seed;
+    const Measurement m = synthesize(s, {0.001, 0.999}, 5.0, "white", so);
     const BandFit f = fit_material(model, m, SingleFitOptions{}).bands[0];
-    ASSERT_TRUE(std::isfinite(f.albedo_sigma)) << d;
-    EXPECT_GT(f.albedo_sigma, 0.0);
-    EXPECT_GT(f.sigma_t_sigma_per_mm, 0.0);
-    rel[k++] = f.albedo_sigma / (1 - f.albedo);
-    EXPECT_LT(std::abs(f.albedo - 0.999), 5 * f.albedo_sigma + 2e-5) << d << " mm: α " << f.albedo;
+    EXPECT_TRUE(f.range_found) << seed;
+    EXPECT_GT(f.range_mm[1] - f.range_mm[0], 6.0) << seed << ": " << f.range_mm[0] << "–" << f.range_mm[1];
+    ASSERT_TRUE(std::isfinite(f.albedo_sigma)) << seed;
+    const double rel_sigma = f.albedo_sigma / (1 - f.albedo);
+    EXPECT_LT(rel_sigma, 0.07) << seed;  // the data allow 10 %: 1σ ≈ 5 %
+    EXPECT_LT(std::abs((1 - f.albedo) / 0.001 - 1), 0.10) << seed << ": 1 − α " << 1 - f.albedo;
+    EXPECT_LT(std::abs(f.sigma_t_per_mm / 2.2 - 1), 0.03) << seed << ": σt " << f.sigma_t_per_mm;
+    rel_thin = std::max(rel_thin, rel_sigma);
   }
-  EXPECT_GT(rel[0], 2 * rel[1]) << "thin " << rel[0] << ", thick " << rel[1];
+  SynthOptions so;
+  so.photons = 200000;
+  so.seed = 5;
+  const BandFit thick =
+      fit_material(model, synthesize(s, {0.001, 0.999}, 30.0, "white", so), SingleFitOptions{}).bands[0];
+  EXPECT_LT(std::abs((1 - thick.albedo) / 0.001 - 1), 0.05) << "30 mm: 1 − α " << 1 - thick.albedo;
+  EXPECT_GT(rel_thin, 2 * thick.albedo_sigma / (1 - thick.albedo));
 }
 
 TEST(Single, ParallelForRunsEveryIndexOnceAndRethrows) {
