@@ -28,6 +28,7 @@ nlohmann::json band_fit_json(const fit::BandFit& b) {
           {"initial_sigma_t_per_mm", b.initial_sigma_t_per_mm},
           {"residual", {{"total", b.residual.total}, {"rho", b.residual.rho}, {"shape", b.residual.shape}}},
           {"fit_range_mm", {b.range_mm[0], b.range_mm[1]}},
+          {"fit_range_found", b.range_found},  // false: the line rule was not met (optics/fit_range.h)
           {"iterations", b.iterations},
           {"termination", b.termination}};
 }
