@@ -167,12 +167,13 @@ TEST(FitRange, ShrinksToTheStraightPartOfLogRR) {
   const FitRange fr = find_fit_range(p, o);
   ASSERT_TRUE(fr.found) << fr.source;
   EXPECT_EQ(fr.source, "auto");
-  // The ends of the window lie within max_end_deviation = 2 allowances (≈ 2 × tolerance 0.05 here,
-  // sigma_log 0.002) of the line, and its RMS within one: the excess's steep start is dropped.
-  EXPECT_GT(fr.range_mm[0], 1.2);
+  // The ends of the window lie within max_end_deviation = 2 allowances (≈ 2 × tolerance 0.08 here,
+  // sigma_log 0.002) of the line, and its RMS within one: the samples whose excess exceeds 0.3
+  // (~4 allowances; r < 0.6 ln(2 / (e^0.3 − 1)) = 1.046 mm) are dropped.
+  EXPECT_GT(fr.range_mm[0], 1.046);
   EXPECT_LT(fr.range_mm[0], 2.5);
   EXPECT_LE(fr.rms, 1.0);
-  EXPECT_LE(fr.max_residual, 2 * 0.0501);
+  EXPECT_LE(fr.max_residual, 2 * 0.0801);
   // Usable while value > 5 sigma: 0.1 e^{-1.2 r}/r · 0.99 > 5e-6 ⇒ r < 6.7 mm; the noisy tail
   // (sigma_log up to 0.2) is kept, its scatter being explained by the noise.
   EXPECT_LT(fr.range_mm[1], 6.75);

@@ -27,7 +27,10 @@
 //   or when the line does not fit within tolerance at the shortest window allowed (the range is then
 //   still that window, for a caller that wants it; found tells whether the rule was met).
 //   Defaults (the one place they are stated; docs/fit.md): min_snr 5 (a sample's log has a 1σ of at
-//   most 0.2 and a bias below 2 %), tolerance 0.05 (natural-log units), noise_k 1,
+//   most 0.2 and a bias below 2 %), tolerance 0.08 (natural-log units: on the virtual bench's
+//   MC-rendered samples 0.05 let the physical curvature of thin and thick slabs drop the precise
+//   first millimetres and fit 2 mm of tail, mfp off by up to 34 %; 0.08 kept every band within 6 %,
+//   docs/fit_validation.md), noise_k 1,
 //   max_end_deviation 2, min_samples 10,
 //   min_length_mm 3 (§3.5.1: "the smallest measurable profile is at least 3 mm long").
 //   Errors: Error(kInvalidArgument) naming the option for bad options, or when the three vectors
@@ -42,7 +45,7 @@ namespace appfab::optics {
 
 struct FitRangeOptions {
   double min_snr = 5.0;            // usable samples: value > min_snr · sigma
-  double tolerance = 0.05;         // allowed RMS of log(r R) about the line beyond the noise (natural log)
+  double tolerance = 0.08;         // allowed RMS of log(r R) about the line beyond the noise (natural log)
   double noise_k = 1.0;            // allowance per sample: tolerance ⊕ noise_k · sigma_log (in quadrature)
   double max_end_deviation = 2.0;  // the end samples' |residual| / allowance
   int min_samples = 10;            // the window keeps at least this many samples
