@@ -64,27 +64,40 @@ TEST(Single, FitRangeShrinksAwayFromAGlitch) {
   EXPECT_EQ(find_fit_range(b, FitRangeOptions{})[0], 3.0);
 }
 
-// The fit-range rule as it was first written (one fit_line per shrinking step, O(n^2)): the O(n)
-// find_fit_range must choose the same interval.
+// The fit-range rule written directly (a weighted least-squares line refitted at every shrinking
+// step, O(n^2); optics/fit_range.h): the O(n) find_fit_range must choose the same interval.
 std::array<double, 2> quadratic_fit_range(const BandMeasurement& band, const FitRangeOptions& o) {
-  std::vector<double> x, y;
-  for (std::size_t i = 0; i < band.r_mm.size(); ++i) {
-    if (!(band.profile[i] > 0) || band.r_mm[i] <= 0) continue;
-    if (band.profile[i] < o.snr_min * band.profile_sigma[i]) continue;
+  std::vector<double> x, y, w;
+  std::size_t i = 0;
+  auto usable = [&](std::size_t k) {
+    return band.r_mm[k] > 0 && band.profile[k] > 0 && band.profile[k] > o.min_snr * band.profile_sigma[k];
+  };
+  while (i < band.r_mm.size() && !usable(i)) ++i;
+  for (; i < band.r_mm.size() && usable(i); ++i) {
+    const double s_log = o.noise_k * band.profile_sigma[i] / band.profile[i];
     x.push_back(band.r_mm[i]);
     y.push_back(std::log(band.r_mm[i] * band.profile[i]));
+    w.push_back(1 / (o.tolerance * o.tolerance + s_log * s_log));
   }
   std::size_t lo = 0, hi = x.size();
   while (true) {
-    const std::vector<double> xs(x.begin() + lo, x.begin() + hi), ys(y.begin() + lo, y.begin() + hi);
-    const LineFit f = fit_line(xs, ys);
-    if (f.rms <= o.line_tolerance) break;
-    const bool can_shrink = static_cast<int>(hi - lo) > o.min_samples &&
-                            std::min(x[hi - 1] - x[lo + 1], x[hi - 2] - x[lo]) >= o.min_length_mm;
-    if (!can_shrink) break;
-    const double e_lo = std::abs(ys.front() - (f.intercept + f.slope * xs.front()));
-    const double e_hi = std::abs(ys.back() - (f.intercept + f.slope * xs.back()));
-    if (e_lo >= e_hi)
+    double sw = 0, sx = 0, sy = 0;
+    for (std::size_t k = lo; k < hi; ++k) sw += w[k], sx += w[k] * x[k], sy += w[k] * y[k];
+    const double mx = sx / sw, my = sy / sw;
+    double sxx = 0, sxy = 0;
+    for (std::size_t k = lo; k < hi; ++k)
+      sxx += w[k] * (x[k] - mx) * (x[k] - mx), sxy += w[k] * (x[k] - mx) * (y[k] - my);
+    const double slope = sxy / sxx;
+    auto dev = [&](std::size_t k) { return std::abs(y[k] - my - slope * (x[k] - mx)) * std::sqrt(w[k]); };
+    double q = 0;
+    for (std::size_t k = lo; k < hi; ++k) q += dev(k) * dev(k);
+    if (std::sqrt(q / static_cast<double>(hi - lo)) <= 1 &&
+        std::max(dev(lo), dev(hi - 1)) <= o.max_end_deviation)
+      break;
+    const bool drop_lo = dev(lo) >= dev(hi - 1);
+    const double length_after = drop_lo ? x[hi - 1] - x[lo + 1] : x[hi - 2] - x[lo];
+    if (hi - lo - 1 < static_cast<std::size_t>(o.min_samples) || length_after < o.min_length_mm) break;
+    if (drop_lo)
       ++lo;
     else
       --hi;
@@ -111,7 +124,7 @@ TEST(Single, FitRangeIsTheSameAsTheQuadraticRule) {
     for (BandMeasurement b : m.bands) {
       for (double tol : {0.01, 0.05, 0.2}) {
         FitRangeOptions o;
-        o.line_tolerance = tol;
+        o.tolerance = tol;
         EXPECT_EQ(find_fit_range(b, o), quadratic_fit_range(b, o))
             << m.sample << " " << b.centre_nm << " " << tol;
         ++compared;
@@ -252,30 +265,43 @@ TEST(Single, DenseSampleUnderTheFibreFitsItsMeanFreePathWithin3Percent) {
     EXPECT_GT(pencil.bands[b].sigma_t_per_mm, f.bands[b].sigma_t_per_mm * 1.02) << s.band_centres_nm[b];
 }
 
-// A thin slab leaves 1 − α poorly determined (the profile's decay is set by the thickness more than
-// by absorption): the fit says so through albedo_sigma, and its error is within a few of them.
-TEST(Single, ThinSlabReportsHowPoorlyTheAlbedoIsDetermined) {
+// A 5 mm slab of a white sample (α = 0.999, σt 2.2 /mm, MC with 2·10⁵ photons, the virtual bench's
+// default): the profile's decay is set by the thickness more than by absorption, so 1 − α rests on a
+// long, well-measured profile. The fit range used to shrink to 2 mm far out on the noisy tail (the
+// rule was blind to the samples' noise: 7.4–9.5 and 5.3–9.2 mm here, 1 − α off by +13 % and −16 %);
+// the noise-aware rule keeps ~11 mm, 1 − α within 10 % and the mfp within 3 %. The reported 1σ
+// (albedo_sigma) says the data allow it, and that the thin slab determines 1 − α worse than a
+// 30 mm one.
+TEST(Single, ThinSlabFitsItsAlbedoWithin10PercentWhereTheDataAllow) {
   PigmentSet s;
   s.components = {"white", "base"};
   s.band_centres_nm = {650};
   s.sigma_s_per_mm = {{2197.8}, {0}};  // at c = 0.001: σt 2.2 /mm, α = 0.999
   s.sigma_a_per_mm = {{2.2}, {0}};
-  SynthOptions so;
-  so.photons = 30000;
-  so.seed = 5;
   const ForwardModel model;
-  double rel[2] = {0, 0};
-  int k = 0;
-  for (double d : {5.0, 30.0}) {
-    const Measurement m = synthesize(s, {0.001, 0.999}, d, "white", so);
+  double rel_thin = 0;
+  for (std::uint64_t seed : {5, 7}) {
+    SynthOptions so;
+    so.photons = 200000;
+    so.seed = seed;
+    const Measurement m = synthesize(s, {0.001, 0.999}, 5.0, "white", so);
     const BandFit f = fit_material(model, m, SingleFitOptions{}).bands[0];
-    ASSERT_TRUE(std::isfinite(f.albedo_sigma)) << d;
-    EXPECT_GT(f.albedo_sigma, 0.0);
-    EXPECT_GT(f.sigma_t_sigma_per_mm, 0.0);
-    rel[k++] = f.albedo_sigma / (1 - f.albedo);
-    EXPECT_LT(std::abs(f.albedo - 0.999), 5 * f.albedo_sigma + 2e-5) << d << " mm: α " << f.albedo;
+    EXPECT_TRUE(f.range_found) << seed;
+    EXPECT_GT(f.range_mm[1] - f.range_mm[0], 6.0) << seed << ": " << f.range_mm[0] << "–" << f.range_mm[1];
+    ASSERT_TRUE(std::isfinite(f.albedo_sigma)) << seed;
+    const double rel_sigma = f.albedo_sigma / (1 - f.albedo);
+    EXPECT_LT(rel_sigma, 0.07) << seed;  // the data allow 10 %: 1σ ≈ 5 %
+    EXPECT_LT(std::abs((1 - f.albedo) / 0.001 - 1), 0.10) << seed << ": 1 − α " << 1 - f.albedo;
+    EXPECT_LT(std::abs(f.sigma_t_per_mm / 2.2 - 1), 0.03) << seed << ": σt " << f.sigma_t_per_mm;
+    rel_thin = std::max(rel_thin, rel_sigma);
   }
-  EXPECT_GT(rel[0], 2 * rel[1]) << "thin " << rel[0] << ", thick " << rel[1];
+  SynthOptions so;
+  so.photons = 200000;
+  so.seed = 5;
+  const BandFit thick =
+      fit_material(model, synthesize(s, {0.001, 0.999}, 30.0, "white", so), SingleFitOptions{}).bands[0];
+  EXPECT_LT(std::abs((1 - thick.albedo) / 0.001 - 1), 0.05) << "30 mm: 1 − α " << 1 - thick.albedo;
+  EXPECT_GT(rel_thin, 2 * thick.albedo_sigma / (1 - thick.albedo));
 }
 
 TEST(Single, ParallelForRunsEveryIndexOnceAndRethrows) {
