@@ -17,9 +17,12 @@ endif()
 
 # The SDK test suite that runs inside the virtual USB lab against the linux-gadget board
 # (hil/vlab/scenarios); outside the lab it needs a device and is not registered with CTest.
-add_executable(usb_vlab_tests tests/vlab_device_test.cpp tests/vlab_firmware_test.cpp)
-appfab_target_defaults(usb_vlab_tests)
-target_link_libraries(usb_vlab_tests PRIVATE appfab::usb_link PkgConfig::LIBUSB GTest::gtest)
+# A GoogleTest program: built with the test suites only (APPFAB_BUILD_TESTS).
+if(APPFAB_BUILD_TESTS)
+  add_executable(usb_vlab_tests tests/vlab_device_test.cpp tests/vlab_firmware_test.cpp)
+  appfab_target_defaults(usb_vlab_tests)
+  target_link_libraries(usb_vlab_tests PRIVATE appfab::usb_link PkgConfig::LIBUSB GTest::gtest)
+endif()
 
 # Latency/throughput bench command for a live link (the lab runs it; see hil/vlab).
 add_executable(bench_usb_link bench/bench_usb_link.cpp)
