@@ -7,7 +7,7 @@ appfab_add_library(cam
 
 appfab_add_test(cam_tests
   SOURCES tests/tool_test.cpp tests/dropcutter_test.cpp tests/toolpath_test.cpp tests/verify_test.cpp
-          tests/surface_test.cpp tests/cusp_fill_test.cpp
+          tests/surface_test.cpp tests/cusp_fill_test.cpp tests/summary_test.cpp
   LIBS appfab::cam appfab_test_support)
 
 appfab_add_benchmark(bench_cam SOURCES bench/dropcutter_bench.cpp LIBS appfab::cam)

@@ -4,9 +4,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
+#include <vector>
 
 #include "appfab/core/error.h"
 #include "appfab/io/atomic_file.h"
+#include "appfab/io/json_file.h"
 
 namespace appfab::cam {
 namespace {
@@ -64,27 +66,34 @@ nlohmann::json setup_json(const Setup& su) {
           {"offset_mm", {su.offset_x_mm, su.offset_y_mm, su.offset_z_mm}}};
 }
 
-Setup setup_from_json(const nlohmann::json& j, const std::string& what) {
-  try {
-    Setup su;
-    su.origin = parse_origin(j.at("origin").get<std::string>());
-    su.stock_x0_mm = j.at("stock_x0_mm").get<double>();
-    su.stock_y0_mm = j.at("stock_y0_mm").get<double>();
-    const auto& s = j.at("stock_mm");
-    su.stock.x_mm = s.at(0).get<double>();
-    su.stock.y_mm = s.at(1).get<double>();
-    su.stock.z_mm = s.at(2).get<double>();
-    su.stock.clamp_margin_mm = j.at("clamp_margin_mm").get<double>();
-    su.stock.safe_clearance_mm = j.at("safe_clearance_mm").get<double>();
-    su.safe_z_mm = j.at("safe_z_model_mm").get<double>();
-    const auto& o = j.at("offset_mm");
-    su.offset_x_mm = o.at(0).get<double>();
-    su.offset_y_mm = o.at(1).get<double>();
-    su.offset_z_mm = o.at(2).get<double>();
-    return su;
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(ErrorCode::kFormat, what + ": bad 'setup': " + e.what());
-  }
+Setup setup_from_json(const JsonField& f) {
+  f.object();
+  Setup su;
+  const JsonField origin = f["origin"];
+  const std::string name = origin.text();
+  if (name != "model" && name != "stock-corner" && name != "stock-centre" && name != "stock-center")
+    origin.fail("'" + name + "': expected model, stock-corner or stock-centre");
+  su.origin = parse_origin(name);
+  su.stock_x0_mm = f["stock_x0_mm"].number();
+  su.stock_y0_mm = f["stock_y0_mm"].number();
+  const std::vector<double> stock = f["stock_mm"].numbers(3);
+  su.stock.x_mm = stock[0], su.stock.y_mm = stock[1], su.stock.z_mm = stock[2];
+  su.stock.clamp_margin_mm = f["clamp_margin_mm"].number();
+  su.stock.safe_clearance_mm = f["safe_clearance_mm"].number();
+  su.safe_z_mm = f["safe_z_model_mm"].number();
+  const std::vector<double> offset = f["offset_mm"].numbers(3);
+  su.offset_x_mm = offset[0], su.offset_y_mm = offset[1], su.offset_z_mm = offset[2];
+  return su;
+}
+
+SummaryFile read_summary(const std::string& path) {
+  const nlohmann::json j = read_json_file(path);
+  check_header(j, path, "appfab.cam_summary", kCamSummaryVersion);
+  const JsonField doc(j, path);
+  SummaryFile s;
+  s.setup = setup_from_json(doc["setup"]);
+  s.operations = static_cast<int>(doc["tools"].array().size());
+  return s;
 }
 
 namespace {
@@ -103,7 +112,7 @@ nlohmann::json summary_json(const Plan& plan) {
     tools.push_back({{"operation", op.name}, {"tool", op.tool.spec()}, {"description", op.tool.describe()}});
   const Bounds& b = s.bounds_mm;
   return {{"format", "appfab.cam_summary"},
-          {"version", 1},
+          {"version", kCamSummaryVersion},
           {"job", plan.job},
           {"machine", plan.machine.name},
           {"language", plan.machine.language == Language::kRml1 ? "rml1" : "gcode"},

@@ -67,6 +67,8 @@ ToolDefaults tool_defaults(const std::string& kind) {
 
 }  // namespace
 
+double default_vbit_diameter_mm() { return tool_defaults("vbit").cutting_diameter_mm; }
+
 Profile Tool::profile() const {
   return {kind, radius_mm(), 0.5 * tip_flat_mm,
           std::tan(0.5 * included_angle_deg * std::numbers::pi / 180.0)};

@@ -1,5 +1,7 @@
-// The verifier shares no code with the generator (toolpath.cpp, dropcutter.cpp, post.cpp): it has
-// its own parsers, its own tool geometry and its own material-removal simulation.
+// The verifier shares no geometry with the generator (toolpath.cpp, dropcutter.cpp, post.cpp): it
+// has its own move parsers, its own tool geometry and its own material-removal simulation. The
+// files' data it reads as their writers define them: the set-up through post.h's reader, the
+// V-bit's default diameter through tool.h's.
 #include "appfab/cam/verify.h"
 
 #include <algorithm>
@@ -11,12 +13,15 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <optional>
 #include <sstream>
 
+#include "appfab/cam/post.h"
 #include "appfab/core/error.h"
 #include "appfab/core/paths.h"
 #include "appfab/core/progress.h"
 #include "appfab/io/atomic_file.h"
+#include "appfab/io/json_fields.h"
 #include "appfab/io/json_file.h"
 #include "appfab/io/png.h"
 
@@ -76,15 +81,7 @@ VerifierTool verifier_tool(const std::string& spec) {
     if (f.size() == 4) {
       t.radius_mm = 0.5 * val(3);
     } else {
-      const std::string tools = data_path("cam/tools.json");
-      const auto j = read_json_file(tools);
-      check_json_format(j, tools, "appfab.cam_tools", 1);
-      const auto& d = json_member(json_member(j, "defaults", tools), "vbit", tools, "defaults");
-      const auto& dia = json_member(d, "cutting_diameter_mm", tools, "defaults.vbit");
-      if (!dia.is_number())
-        throw Error(ErrorCode::kFormat,
-                    "'" + tools + "': field 'defaults.vbit.cutting_diameter_mm' must be a number");
-      t.radius_mm = 0.5 * dia.get<double>();
+      t.radius_mm = 0.5 * default_vbit_diameter_mm();  // data/cam/tools.json, as parse_tool reads it
     }
   } else {
     throw Error(ErrorCode::kInvalidArgument,
@@ -299,68 +296,29 @@ SweepResult sweep(DexelStock& st, const HeightMap& grid, const VerifierTool& too
   return res;
 }
 
-// The verifier's own reader of the set-up fields (post.h writes them).
-Setup setup_fields(const nlohmann::json& j, const std::string& what) {
-  try {
-    Setup su;
-    const std::string o = j.at("origin").get<std::string>();
-    su.origin = o == "model"          ? Origin::kModel
-                : o == "stock-centre" ? Origin::kStockCentre
-                                      : Origin::kStockCorner;
-    su.stock_x0_mm = j.at("stock_x0_mm").get<double>();
-    su.stock_y0_mm = j.at("stock_y0_mm").get<double>();
-    su.stock.x_mm = j.at("stock_mm").at(0).get<double>();
-    su.stock.y_mm = j.at("stock_mm").at(1).get<double>();
-    su.stock.z_mm = j.at("stock_mm").at(2).get<double>();
-    su.stock.clamp_margin_mm = j.at("clamp_margin_mm").get<double>();
-    su.stock.safe_clearance_mm = j.at("safe_clearance_mm").get<double>();
-    su.safe_z_mm = j.at("safe_z_model_mm").get<double>();
-    su.offset_x_mm = j.at("offset_mm").at(0).get<double>();
-    su.offset_y_mm = j.at("offset_mm").at(1).get<double>();
-    su.offset_z_mm = j.at("offset_mm").at(2).get<double>();
-    return su;
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(ErrorCode::kFormat, what + ": incomplete set-up: " + e.what());
-  }
-}
-
-// The number of operations the summary beside the toolpath (<path>.json, post.cpp) lists; -1 when
-// there is no summary or it lists no tools.
-int planned_operations(const std::string& path) {
-  const std::string side = path + ".json";
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(side, ec)) return -1;
-  const auto j = nlohmann::json::parse(read_file(side), nullptr, false);
-  if (j.is_discarded() || !j.is_object() || !j.contains("tools") || !j["tools"].is_array()) return -1;
-  return static_cast<int>(j["tools"].size());
-}
-
-Setup read_setup(const std::string& path, const std::string& text, bool gcode) {
-  if (gcode) {  // "(appfab-setup key=json)" comments
-    nlohmann::json j = nlohmann::json::object();
-    std::size_t pos = 0;
-    const std::string tag = "(appfab-setup ";
-    while ((pos = text.find(tag, pos)) != std::string::npos) {
-      const std::size_t end = text.find(')', pos);
-      if (end == std::string::npos) break;
-      const std::string kv = text.substr(pos + tag.size(), end - pos - tag.size());
-      const std::size_t eq = kv.find('=');
-      if (eq != std::string::npos) {
-        check_json_depth(kv.substr(eq + 1), path);
-        const auto v = nlohmann::json::parse(kv.substr(eq + 1), nullptr, false);
-        if (!v.is_discarded()) j[kv.substr(0, eq)] = v;
-      }
-      pos = end;
+// The set-up of a G-code file from its "(appfab-setup key=json)" header comments (post.cpp writes
+// them), named "appfab-setup.<key>" in messages; std::nullopt when the file has none.
+std::optional<Setup> setup_from_comments(const std::string& path, const std::string& text) {
+  nlohmann::json j = nlohmann::json::object();
+  std::size_t pos = 0;
+  const std::string tag = "(appfab-setup ";
+  while ((pos = text.find(tag, pos)) != std::string::npos) {
+    const std::size_t end = text.find(')', pos);
+    if (end == std::string::npos) break;
+    const std::string kv = text.substr(pos + tag.size(), end - pos - tag.size());
+    const std::size_t eq = kv.find('=');
+    if (eq != std::string::npos) {
+      check_json_depth(kv.substr(eq + 1), path);
+      const auto v = nlohmann::json::parse(kv.substr(eq + 1), nullptr, false);
+      if (v.is_discarded())
+        json_field_error(path, "appfab-setup." + kv.substr(0, eq),
+                         "'" + kv.substr(eq + 1) + "' is not a JSON value");
+      j[kv.substr(0, eq)] = v;
     }
-    if (!j.empty()) return setup_fields(j, "'" + path + "'");
+    pos = end;
   }
-  const std::string side = path + ".json";
-  if (!std::filesystem::exists(side))
-    throw Error(ErrorCode::kNotFound,
-                "'" + path + "': no set-up (stock, origin) found: no (appfab-setup ...) header and no '" +
-                    side + "'");
-  const auto j = read_json_file(side);
-  return setup_fields(json_member(j, "setup", side), "'" + side + "'");
+  if (j.empty()) return std::nullopt;
+  return setup_from_json(JsonField(j, path, "appfab-setup"));
 }
 
 }  // namespace
@@ -481,7 +439,19 @@ VerifyReport verify_toolpath(const std::string& path, const Machine& machine,
   ProgramEnd end;
   auto moves =
       is_rml ? parse_rml_text(text, "'" + path + "'", &end) : parse_gcode_text(text, "'" + path + "'", &end);
-  const Setup su = read_setup(path, text, !is_rml);
+  // The set-up: a G-code file's header, else the summary beside the file (<file>.json, post.h),
+  // whose operations the checks below count too. A summary that is there is read whole: a damaged
+  // one is an error naming it.
+  const std::string side = path + ".json";
+  std::optional<SummaryFile> summary;
+  if (std::error_code ec; std::filesystem::exists(side, ec)) summary = read_summary(side);
+  std::optional<Setup> header;
+  if (!is_rml) header = setup_from_comments(path, text);
+  if (!header && !summary)
+    throw Error(ErrorCode::kNotFound,
+                "'" + path + "': no set-up (stock, origin) found: no (appfab-setup ...) header and no '" +
+                    side + "'");
+  const Setup su = header ? *header : summary->setup;
   if (is_rml)  // RML-1 has no rapid command: moves at the machine's rapid speed are the rapids
     for (auto& m : moves) m.rapid = m.feed_mm_per_s >= machine.rapid_xy_mm_per_s - 1e-9;
 
@@ -510,11 +480,11 @@ VerifyReport verify_toolpath(const std::string& path, const Machine& machine,
     violation(ViolationKind::kSpindleOnAtEnd, end.last_line, 0, "",
               std::string("the job ends with the spindle on (no ") + (is_rml ? "!MC0" : "M5/M2") +
                   " after line " + std::to_string(end.last_line) + "; a truncated file?)");
-  if (const auto planned = planned_operations(path); planned >= 0 && planned != end.operations)
+  if (summary && summary->operations != end.operations)
     violation(ViolationKind::kOperationCount, 0, end.operations, "",
               "the file has " + std::to_string(end.operations) +
-                  " operation(s) (spindle starts), its summary '" + path + ".json' lists " +
-                  std::to_string(planned) + " (a truncated file?)");
+                  " operation(s) (spindle starts), its summary '" + side + "' lists " +
+                  std::to_string(summary->operations) + " (a truncated file?)");
 
   // The stock grid: aligned with the design samples, covering the stock footprint.
   const double p = design.pixel_mm;

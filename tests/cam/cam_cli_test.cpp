@@ -90,5 +90,26 @@ TEST(CamCli, BadInputsGiveClearErrors) {
   EXPECT_FALSE(std::ifstream(dir + "/t.rml").good());  // nothing written on error
 }
 
+// A toolpath whose summary (<toolpath>.json) is damaged: `cam verify` names the summary and the field.
+TEST(CamCli, VerifyNamesADamagedSummary) {
+  const std::string dir = testing::temp_dir("cli3");
+  write_heightmap_exr(dir + "/mesa.exr", testing::mesa_surface(6, 0.1, 1.0, 2.0, 70, 2));
+  const std::string out = dir + "/mesa.rml";
+  auto r = run_command({bin_path("appfab"), "cam", "plan", "--heightmap", dir + "/mesa.exr", "--machine",
+                        "roland-egx600", "--tool", "vbit:30:0.1:2", "--stepover-mm", "0.3", "--stock-mm",
+                        "12,12,4", "--origin", "stock-corner", "--format", "rml", "--out", out});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  nlohmann::json j;
+  std::ifstream(out + ".json") >> j;
+  j["setup"].erase("stock_y0_mm");
+  std::ofstream(out + ".json") << j.dump(2);
+  r = run_command({bin_path("appfab"), "cam", "verify", "--toolpath", out, "--machine", "roland-egx600",
+                   "--tool", "vbit:30:0.1:2", "--against", dir + "/mesa.exr"});
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.err.find("appfab: error: '" + out + ".json': setup.stock_y0_mm: missing field\n"),
+            std::string::npos)
+      << r.err;
+}
+
 }  // namespace
 }  // namespace appfab::cam

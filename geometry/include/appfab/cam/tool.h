@@ -60,4 +60,8 @@ struct Tool {
 // Parses a spec string; unspecified fields come from data/cam/tools.json.
 Tool parse_tool(const std::string& spec);
 
+// The V-bit's default cutting diameter (mm) in data/cam/tools.json ("defaults.vbit"), the one
+// parse_tool gives a "vbit:<deg>:<tip mm>" spec. Error(kFormat) "'<file>': <field.path>: <why>".
+double default_vbit_diameter_mm();
+
 }  // namespace appfab::cam

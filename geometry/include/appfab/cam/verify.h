@@ -24,10 +24,12 @@
 //   carries the message the CLI prints; the first max_violations_listed are kept, all are counted.
 //   ok == (violation_count == 0).
 //   The stock and origin come from the file's "(appfab-setup ...)" header (G-code) or the summary
-//   written beside it (<file>.json, RML-1 and G-code).
+//   written beside it (<file>.json, RML-1 and G-code), both read by post.h's set-up reader; a
+//   summary beside the file is read whole (cam::read_summary), so a damaged one is an error.
 //   write_png: a shaded (Lambertian, light from the upper left) picture of the simulated surface.
-//   Errors: Error(kFormat) for a file the parsers reject (naming the line), Error(kNotFound) when
-//   no setup is available.
+//   Errors: Error(kFormat) for a file the parsers reject (naming the line) and for a damaged set-up
+//   ("'job.rml.json': setup.offset_mm: missing field", "'job.nc': appfab-setup.stock_mm[1]: must be
+//   a finite number, got null (NaN or infinity)"), Error(kNotFound) when no setup is available.
 #pragma once
 
 #include <limits>
