@@ -57,17 +57,25 @@ TEST(CamCli, PlanThenVerifyGcodeAndRml) {
   }
 }
 
+// A 6 mm mesa (<dir>/mesa.exr) planned for a V-bit on `machine` as `fmt` (gcode or rml) with the
+// origin `origin`; returns the toolpath's path (<dir>/mesa.<fmt>).
+std::string plan_small_mesa(const std::string& dir, const std::string& machine, const std::string& fmt,
+                            const std::string& origin) {
+  write_heightmap_exr(dir + "/mesa.exr", testing::mesa_surface(6, 0.1, 1.0, 2.0, 70, 2));
+  const std::string out = dir + "/mesa." + fmt;
+  const auto r = run_command({bin_path("appfab"), "cam", "plan", "--heightmap", dir + "/mesa.exr",
+                              "--machine", machine, "--tool", "vbit:30:0.1:2", "--stepover-mm", "0.3",
+                              "--stock-mm", "12,12,4", "--origin", origin, "--format", fmt, "--out", out});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return out;
+}
+
 TEST(CamCli, VerifyExitsOneWhenALimitIsBroken) {
   const std::string dir = testing::temp_dir("cli1");
-  write_heightmap_exr(dir + "/flat.exr", testing::mesa_surface(6, 0.1, 1.0, 2.0, 70, 2));
-  const std::string out = dir + "/flat.nc";
-  auto r = run_command({bin_path("appfab"), "cam", "plan", "--heightmap", dir + "/flat.exr", "--machine",
-                        "generic-gcode", "--tool", "vbit:30:0.1:2", "--stepover-mm", "0.3", "--stock-mm",
-                        "12,12,4", "--origin", "model", "--format", "gcode", "--out", out});
-  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string out = plan_small_mesa(dir, "generic-gcode", "gcode", "model");
   // Verified with a bigger ball than the one planned for, the path gouges the design.
-  r = run_command({bin_path("appfab"), "cam", "verify", "--toolpath", out, "--machine", "generic-gcode",
-                   "--tool", "flat:1", "--against", dir + "/flat.exr"});
+  const auto r = run_command({bin_path("appfab"), "cam", "verify", "--toolpath", out, "--machine",
+                              "generic-gcode", "--tool", "flat:1", "--against", dir + "/mesa.exr"});
   EXPECT_EQ(r.exit_code, 1) << r.out;
   EXPECT_NE(r.out.find("gouge"), std::string::npos) << r.out;
 }
@@ -93,18 +101,13 @@ TEST(CamCli, BadInputsGiveClearErrors) {
 // A toolpath whose summary (<toolpath>.json) is damaged: `cam verify` names the summary and the field.
 TEST(CamCli, VerifyNamesADamagedSummary) {
   const std::string dir = testing::temp_dir("cli3");
-  write_heightmap_exr(dir + "/mesa.exr", testing::mesa_surface(6, 0.1, 1.0, 2.0, 70, 2));
-  const std::string out = dir + "/mesa.rml";
-  auto r = run_command({bin_path("appfab"), "cam", "plan", "--heightmap", dir + "/mesa.exr", "--machine",
-                        "roland-egx600", "--tool", "vbit:30:0.1:2", "--stepover-mm", "0.3", "--stock-mm",
-                        "12,12,4", "--origin", "stock-corner", "--format", "rml", "--out", out});
-  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string out = plan_small_mesa(dir, "roland-egx600", "rml", "stock-corner");
   nlohmann::json j;
   std::ifstream(out + ".json") >> j;
   j["setup"].erase("stock_y0_mm");
   std::ofstream(out + ".json") << j.dump(2);
-  r = run_command({bin_path("appfab"), "cam", "verify", "--toolpath", out, "--machine", "roland-egx600",
-                   "--tool", "vbit:30:0.1:2", "--against", dir + "/mesa.exr"});
+  const auto r = run_command({bin_path("appfab"), "cam", "verify", "--toolpath", out, "--machine",
+                              "roland-egx600", "--tool", "vbit:30:0.1:2", "--against", dir + "/mesa.exr"});
   EXPECT_EQ(r.exit_code, 1) << r.out;
   EXPECT_NE(r.err.find("appfab: error: '" + out + ".json': setup.stock_y0_mm: missing field\n"),
             std::string::npos)
