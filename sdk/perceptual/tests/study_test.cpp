@@ -16,7 +16,7 @@ namespace {
 TEST(PerceptualStudy, PerceptualRecipesAreNotAboveTheSection354OnesAndTheReportIsWritten) {
   Progress::set_global_enabled(false);
   StudyOptions o;
-  o.synth.photons = 2000;
+  o.synth.photons = 10000;  // enough for the §3.5.2 fitting range (docs/fit.md) in every band; 5000 is not
   o.perceptual.samples = 24;
   o.synth.threads = 1;
   o.targets = 2;
