@@ -3,6 +3,8 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <limits>
+#include <sstream>
 
 #include "appfab/core/bands.h"
 #include "appfab/fit/mixture.h"
@@ -159,6 +161,17 @@ void register_recipe(CLI::App& app, Globals&) {
                        "target '" + target_path + "'");
     fit::ForwardModel model = fit::ForwardModel::at_eta(target.eta);  // ρ at the target's index
     model.rho_weight = rho_weight;
+    // No material of this eta reflects more than the rho table's rho at albedo -> 1 and infinite
+    // thickness (eq. 3.2); a target above it by more than 5 of its own sigmas has no recipe.
+    const double rho_max = model.rho_table->rho(1.0 - 1e-6, std::numeric_limits<double>::infinity());
+    for (const auto& b : target.bands)
+      if (b.rho > rho_max + 5 * b.rho_sigma + 1e-9) {
+        std::ostringstream os;
+        os << "target '" << target_path << "' band " << b.centre_nm << " nm: rho = " << b.rho
+           << " is above the most a material of eta = " << target.eta << " reflects (" << rho_max
+           << ", eq. 3.2 at albedo -> 1, infinite thickness)";
+        throw Error(ErrorCode::kInvalidArgument, os.str());
+      }
     const fit::MaterialFit tf = fit::fit_material(model, target, fit::SingleFitOptions{});
     const auto bt = fit::band_targets(target, tf);
     const fit::MixtureResult lin = fit::linear_mixture(model, s, tf, bt, mixture);

@@ -72,7 +72,7 @@ class BadNumbers : public ::testing::Test {
     r = run_command({appfab(), "bench", "synth", "--concentrations", *dir / "one_white.json", "--photons",
                      "2000", "--out", *dir / "target.json"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    // A reflectance of 1.99 in every band: the mixture's model goes non-finite in Ceres.
+    // A reflectance of 1.99 in every band: above what the rho table reaches (eq. 3.2).
     nlohmann::json t = nlohmann::json::parse(std::ifstream(*dir / "target.json"));
     for (auto& b : t["bands"]) b["rho"] = 1.99;
     write(*dir / "target_rho199.json", t.dump());
@@ -286,14 +286,21 @@ TEST_F(BadNumbers, CamSteps) {
   EXPECT_FALSE(std::filesystem::exists(at("t.nc")));
 }
 
-// Ceres logs through glog: 30 lines of residual dumps came before appfab's one-line message.
-TEST_F(BadNumbers, CeresFailuresAreOneMessage) {
+// A reflectance of 1.99 in every band is above anything a material reflects (rho <= 1.08 at
+// eta 1.41, eq. 3.2): it once reached Ceres (whose glog output came before appfab's message), then
+// gave a 5 % white recipe with exit 0. It is one line naming the target and the band.
+TEST_F(BadNumbers, TargetsAboveTheRhoTableAreOneMessage) {
   const CommandResult r = run_command(
       {appfab(), "recipe", "--pigments", at("pigments.json"), "--target", at("target_rho199.json")});
   EXPECT_EQ(r.exit_code, 1) << r.err;
-  EXPECT_EQ(r.err.rfind("appfab: error: mixture optimisation: ", 0), 0u) << r.err;
+  EXPECT_EQ(
+      r.err.rfind("appfab: error: target '" + at("target_rho199.json") + "' band 465 nm: rho = 1.99 is above",
+                  0),
+      0u)
+      << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_EQ(r.err.find("InitGoogleLogging"), std::string::npos) << r.err;
+  EXPECT_EQ(r.out, "") << r.out;
 }
 
 // An --out the file system refuses: an uncaught std::filesystem error was printed as an internal
