@@ -76,6 +76,14 @@ class BadNumbers : public ::testing::Test {
     nlohmann::json t = nlohmann::json::parse(std::ifstream(*dir / "target.json"));
     for (auto& b : t["bands"]) b["rho"] = 1.99;
     write(*dir / "target_rho199.json", t.dump());
+    // The same within its (large) noise of the rho table's maximum, with recorded fit ranges: the
+    // fit goes to albedo 1 and sigma_t ~ 4e4 /mm and the mixture's Jacobian is not finite in Ceres.
+    const double ranges_mm[3][2] = {{2.45, 4.45}, {2.05, 4.15}, {1.85, 3.85}};
+    for (std::size_t b = 0; b < 3; ++b) {
+      t["bands"][b]["rho_sigma"] = 0.2;
+      t["bands"][b]["fit_range_mm"] = {ranges_mm[b][0], ranges_mm[b][1]};
+    }
+    write(*dir / "target_ceres_fails.json", t.dump());
   }
   static void TearDownTestSuite() {
     delete dir;
@@ -301,6 +309,16 @@ TEST_F(BadNumbers, TargetsAboveTheRhoTableAreOneMessage) {
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_EQ(r.err.find("InitGoogleLogging"), std::string::npos) << r.err;
   EXPECT_EQ(r.out, "") << r.out;
+}
+
+// Ceres logs through glog: 30 lines of residual dumps came before appfab's one-line message.
+TEST_F(BadNumbers, CeresFailuresAreOneMessage) {
+  const CommandResult r = run_command(
+      {appfab(), "recipe", "--pigments", at("pigments.json"), "--target", at("target_ceres_fails.json")});
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_EQ(r.err.rfind("appfab: error: mixture optimisation: ", 0), 0u) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_EQ(r.err.find("InitGoogleLogging"), std::string::npos) << r.err;
 }
 
 // An --out the file system refuses: an uncaught std::filesystem error was printed as an internal
