@@ -13,17 +13,8 @@ namespace appfab::color {
 namespace {
 // IEC 61966-2-1:1999 (linear RGB → XYZ, white D65).
 constexpr Matrix3 kRgbToXyz{{{0.4124, 0.3576, 0.1805}, {0.2126, 0.7152, 0.0722}, {0.0193, 0.1192, 0.9505}}};
-Matrix3 invert(const Matrix3& m) {
-  const double a = m[0][0], b = m[0][1], c = m[0][2], d = m[1][0], e = m[1][1], f = m[1][2], g = m[2][0],
-               h = m[2][1], i = m[2][2];
-  const double A = e * i - f * h, B = -(d * i - f * g), C = d * h - e * g;
-  const double det = a * A + b * B + c * C;
-  return {{{A / det, -(b * i - c * h) / det, (b * f - c * e) / det},
-           {B / det, (a * i - c * g) / det, -(a * f - c * d) / det},
-           {C / det, -(a * h - b * g) / det, (a * e - b * d) / det}}};
-}
 const Matrix3& xyz_to_rgb_matrix() {
-  static const Matrix3 m = invert(kRgbToXyz);
+  static const Matrix3 m = inverse(kRgbToXyz);
   return m;
 }
 }  // namespace

@@ -153,6 +153,17 @@ TEST(Srgb, GamutClippingIsReported) {
   EXPECT_THROW(xyz_to_srgb(Xyz{std::nan(""), 1, 1}), Error);
 }
 
+TEST(Bradford, InverseOfAMatrixTimesTheMatrixIsTheIdentity) {
+  const Matrix3 m{{{0.8951, 0.2664, -0.1614}, {-0.7502, 1.7135, 0.0367}, {0.0389, -0.0685, 1.0296}}};
+  const Matrix3 mi = inverse(m);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      double s = 0;
+      for (int k = 0; k < 3; ++k) s += m[i][k] * mi[k][j];
+      EXPECT_NEAR(s, i == j ? 1.0 : 0.0, 1e-14) << i << j;
+    }
+}
+
 TEST(Bradford, MatchesLindbloomsD50ToD65Matrix) {
   // Lindbloom, "Chromatic Adaptation" (brucelindbloom.com), Bradford D50 → D65 with the whites
   // D50 (0.96422, 1, 0.82521) and D65 (0.95047, 1, 1.08883), printed to 7 decimals.

@@ -7,6 +7,8 @@
 //   bradford_adapt(xyz, src, dst) applies it: a colour seen under white `src` to the corresponding
 //   colour under `dst` (src itself maps to dst exactly). Whites must have Y > 0 and positive cone
 //   responses; otherwise Error(kInvalidArgument) naming the white.
+//   inverse(m) is the exact inverse of a 3 × 3 matrix by its adjugate (the colour matrices here are
+//   well conditioned; a singular m gives non-finite entries).
 #pragma once
 
 #include <array>
@@ -20,5 +22,6 @@ using Matrix3 = std::array<std::array<double, 3>, 3>;
 Matrix3 bradford_matrix(const Xyz& source_white, const Xyz& destination_white);
 Xyz bradford_adapt(const Xyz& xyz, const Xyz& source_white, const Xyz& destination_white);
 Xyz apply(const Matrix3& m, const Xyz& xyz);
+Matrix3 inverse(const Matrix3& m);
 
 }  // namespace appfab::color
