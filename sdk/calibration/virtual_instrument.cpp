@@ -190,28 +190,23 @@ nlohmann::json to_json(const VirtualSample& s) {
     if (b.rho >= 0) jb["rho"] = b.rho;
     bands.push_back(jb);
   }
+  nlohmann::json out = {{"format", "appfab.virtual_sample"},
+                        {"version", 1},
+                        {"name", s.name},
+                        {"eta", s.eta},
+                        {"model", s.model},
+                        {"mc_photons", s.mc_photons},
+                        {"mc_seed", s.mc_seed}};
   if (s.spectral()) {
     nlohmann::json sp = {{"wavelength_nm", s.spectrum.wavelength_nm},
                          {"albedo", s.spectrum.albedo},
                          {"sigma_t_per_mm", s.spectrum.sigma_t_per_mm}};
     if (!s.spectrum.rho.empty()) sp["rho"] = s.spectrum.rho;
-    return {{"format", "appfab.virtual_sample"},
-            {"version", 1},
-            {"name", s.name},
-            {"eta", s.eta},
-            {"model", s.model},
-            {"mc_photons", s.mc_photons},
-            {"mc_seed", s.mc_seed},
-            {"spectrum", sp}};
+    out["spectrum"] = sp;
+  } else {
+    out["bands"] = bands;
   }
-  return {{"format", "appfab.virtual_sample"},
-          {"version", 1},
-          {"name", s.name},
-          {"eta", s.eta},
-          {"model", s.model},
-          {"mc_photons", s.mc_photons},
-          {"mc_seed", s.mc_seed},
-          {"bands", bands}};
+  return out;
 }
 
 VirtualSample read_virtual_sample(const std::string& path) {
