@@ -10,16 +10,10 @@
 #include <stdexcept>
 
 #include "appfab/core/error.h"
+#include "toolpath_internal.h"
 
 namespace appfab::cam {
 namespace {
-
-std::string num(double v) {
-  std::ostringstream o;
-  o.precision(6);
-  o << v;
-  return o.str();
-}
 
 [[noreturn]] void bad(const std::string& what, int line, const std::string& why) {
   throw Error(ErrorCode::kFormat, what + ":" + std::to_string(line) + ": " + why);
@@ -108,7 +102,7 @@ std::vector<ParsedMove> parse_gcode_text(const std::string& text, const std::str
         case 400:
         case 490:
         case 800: break;  // plane XY, feed per minute, no comp
-        default: bad(what, line, "unsupported G" + num(g / 10.0));
+        default: bad(what, line, "unsupported G" + detail::fmt(g / 10.0));
       }
     }
     if (words.count('F')) {

@@ -48,20 +48,12 @@ std::string raster_name(Raster r) {
 
 double output_step_mm(Language language) { return language == Language::kRml1 ? 0.01 : 0.001; }
 
-namespace {
-std::string mm(double v) {  // 6 significant digits, as a user writes a length
-  std::ostringstream o;
-  o.precision(6);
-  o << v;
-  return o.str();
-}
-}  // namespace
-
 void PlanOptions::validate() const {
   tool.validate();
   require(stepover_mm > 0, "stepover_mm", stepover_mm, "must be > 0");
-  require(stepover_mm < tool.diameter_mm, "stepover_mm", stepover_mm,
-          "must be smaller than the finishing tool's cutting diameter " + mm(tool.diameter_mm) + " mm");
+  require(
+      stepover_mm < tool.diameter_mm, "stepover_mm", stepover_mm,
+      "must be smaller than the finishing tool's cutting diameter " + detail::fmt(tool.diameter_mm) + " mm");
   require(chord_tol_mm >= 0, "chord_tol_mm", chord_tol_mm, "must be >= 0");
   require(reach_tol_mm > 0, "reach_tol_mm", reach_tol_mm, "must be > 0");
   require(output_step_mm > 0 && output_step_mm <= 0.1, "output_step_mm", output_step_mm,
@@ -151,9 +143,9 @@ std::vector<double> line_positions(double lo, double hi, double step) {
   // The count in double: an int of (hi - lo) / step overflowed for a tiny step and left no line.
   const double span = (hi - lo) / step;
   if (!(step > 0) || !std::isfinite(span) || span > kMaxLinesPerPass)
-    throw Error(ErrorCode::kInvalidArgument, "lines every " + mm(step) + " mm across " + mm(hi - lo) +
-                                                 " mm: more than " + mm(kMaxLinesPerPass) +
-                                                 " lines (use a larger step)");
+    throw Error(ErrorCode::kInvalidArgument,
+                "lines every " + detail::fmt(step) + " mm across " + detail::fmt(hi - lo) +
+                    " mm: more than " + detail::fmt(kMaxLinesPerPass) + " lines (use a larger step)");
   const long n = std::max(0L, static_cast<long>(std::floor(span + 1e-9)));
   std::vector<double> v;
   v.reserve(static_cast<std::size_t>(n) + 2);
@@ -165,7 +157,7 @@ std::vector<double> line_positions(double lo, double hi, double step) {
 void require_machine_step(double step_mm, double resolution_mm, const std::string& name,
                           const std::string& step_name, const std::string& what) {
   require(step_mm >= resolution_mm * (1 - 1e-9), name, step_mm,
-          what + " is below " + step_name + " of " + mm(resolution_mm) +
+          what + " is below " + step_name + " of " + detail::fmt(resolution_mm) +
               " mm: the machine cannot place two " + (name == "stepdown_mm" ? "layers" : "lines") +
               " closer than that");
 }
@@ -243,8 +235,9 @@ HeightMap planning_map(const HeightMap& design, const PlanOptions& opt) {
   double points = 0;
   if (opt.raster != Raster::kY) points += (h / opt.stepover_mm + 2) * (w / along_step + 1);
   if (opt.raster != Raster::kX) points += (w / opt.stepover_mm + 2) * (h / along_step + 1);
-  require_toolpoints(points, "stepover_mm", opt.stepover_mm,
-                     "the finishing raster over " + mm(w) + " x " + mm(h) + " mm at this step-over");
+  require_toolpoints(
+      points, "stepover_mm", opt.stepover_mm,
+      "the finishing raster over " + detail::fmt(w) + " x " + detail::fmt(h) + " mm at this step-over");
   if (n > 1 && design.nx >= 2 && design.ny >= 2) return refine_triangulated(design, n);
   return design;
 }
@@ -354,7 +347,7 @@ void check_roughing_size(const Job& job, const PlanOptions& opt) {
       std::min(opt.stock.x_mm, design.width_mm() + 2 * ext) / std::max(design.pixel_mm, opt.output_step_mm) +
       1;
   require_toolpoints(layers * rows * per_row, "stepdown_mm", opt.stepdown_mm,
-                     "the roughing (" + mm(layers) + " layers of " + mm(std::floor(rows)) +
+                     "the roughing (" + detail::fmt(layers) + " layers of " + detail::fmt(std::floor(rows)) +
                          " rows at this step-down and the rough tool's step-over)");
 }
 

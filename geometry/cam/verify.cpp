@@ -24,18 +24,9 @@
 #include "appfab/io/json_fields.h"
 #include "appfab/io/json_file.h"
 #include "appfab/io/png.h"
+#include "toolpath_internal.h"
 
 namespace appfab::cam {
-namespace {
-
-std::string num(double v) {
-  std::ostringstream o;
-  o.precision(6);
-  o << v;
-  return o.str();
-}
-
-}  // namespace
 
 // ---------------------------------------------------------------------------------------------
 double VerifierTool::height_at(double r) const {
@@ -495,9 +486,9 @@ VerifyReport verify_toolpath(const std::string& path, const Machine& machine,
   const int gnx = static_cast<int>(std::floor((su.stock_x0_mm + su.stock.x_mm - gx0) / p + 1e-9));
   const int gny = static_cast<int>(std::floor((su.stock_y0_mm + su.stock.y_mm - gy0) / p + 1e-9));
   if (gnx < design.nx || gny < design.ny || kx < 0 || ky < 0)
-    violation(
-        ViolationKind::kStockCoverage, 0, 0, "",
-        "the stock (" + num(su.stock.x_mm) + " x " + num(su.stock.y_mm) + " mm) does not cover the design");
+    violation(ViolationKind::kStockCoverage, 0, 0, "",
+              "the stock (" + detail::fmt(su.stock.x_mm) + " x " + detail::fmt(su.stock.y_mm) +
+                  " mm) does not cover the design");
   HeightMap stock(std::max(1, gnx), std::max(1, gny), p, gx0, gy0, static_cast<float>(z_top));
   DexelStock dexel(stock);
   const double sx1 = su.stock_x0_mm + su.stock.x_mm, sy1 = su.stock_y0_mm + su.stock.y_mm;
@@ -530,27 +521,28 @@ VerifyReport verify_toolpath(const std::string& path, const Machine& machine,
       if (m.feed_mm_per_s > machine.feed_xy_mm_per_s.max + 1e-9 ||
           m.feed_mm_per_s < machine.feed_xy_mm_per_s.min - 1e-9)
         violation(ViolationKind::kFeed, m.line, m.feed_mm_per_s, "",
-                  at + ": feed " + num(m.feed_mm_per_s) + " mm/s outside the machine's [" +
-                      num(machine.feed_xy_mm_per_s.min) + ", " + num(machine.feed_xy_mm_per_s.max) +
-                      "] mm/s");
+                  at + ": feed " + detail::fmt(m.feed_mm_per_s) + " mm/s outside the machine's [" +
+                      detail::fmt(machine.feed_xy_mm_per_s.min) + ", " +
+                      detail::fmt(machine.feed_xy_mm_per_s.max) + "] mm/s");
       if (vz > machine.feed_z_mm_per_s.max + 1e-9)
         violation(ViolationKind::kZSpeed, m.line, vz, "",
-                  at + ": Z speed " + num(vz) + " mm/s above the machine's " +
-                      num(machine.feed_z_mm_per_s.max) + " mm/s");
+                  at + ": Z speed " + detail::fmt(vz) + " mm/s above the machine's " +
+                      detail::fmt(machine.feed_z_mm_per_s.max) + " mm/s");
       if (z < z_top && (std::min(x, cx) - R < su.stock_x0_mm - 1e-6 || std::max(x, cx) + R > sx1 + 1e-6 ||
                         std::min(y, cy) - R < su.stock_y0_mm - 1e-6 || std::max(y, cy) + R > sy1 + 1e-6))
-        violation(ViolationKind::kOutsideStock, m.line, 0, "x " + num(m.x_mm) + ", y " + num(m.y_mm),
-                  at + ": the tool leaves the stock footprint below the stock top (x " + num(m.x_mm) +
-                      ", y " + num(m.y_mm) + ")");
+        violation(ViolationKind::kOutsideStock, m.line, 0,
+                  "x " + detail::fmt(m.x_mm) + ", y " + detail::fmt(m.y_mm),
+                  at + ": the tool leaves the stock footprint below the stock top (x " + detail::fmt(m.x_mm) +
+                      ", y " + detail::fmt(m.y_mm) + ")");
       if (z < z_bot - 1e-6)
         violation(ViolationKind::kBelowStock, m.line, m.z_mm, "",
-                  at + ": below the stock bottom (z " + num(m.z_mm) + ")");
+                  at + ": below the stock bottom (z " + detail::fmt(m.z_mm) + ")");
     }
     if (m.spindle_on) {
       rep.max_spindle_rpm = std::max(rep.max_spindle_rpm, m.spindle_rpm);
       if (!machine.spindle_rpm.contains(m.spindle_rpm))
         violation(ViolationKind::kSpindleSpeed, m.line, m.spindle_rpm, "",
-                  at + ": spindle " + num(m.spindle_rpm) + " rpm outside the machine's range");
+                  at + ": spindle " + detail::fmt(m.spindle_rpm) + " rpm outside the machine's range");
     }
     // Material removal.
     const SweepResult cut = sweep(dexel, stock, tool, cx, cy, cz, x, y, z, opt.brute_force);
@@ -558,14 +550,14 @@ VerifyReport verify_toolpath(const std::string& path, const Machine& machine,
     const double worst_rapid = m.rapid ? depth : 0;
     if (cut.rub_mm > opt.rapid_tol_mm)
       violation(ViolationKind::kShankRub, m.line, cut.rub_mm,
-                "x " + num(cut.rub_x_mm) + ", y " + num(cut.rub_y_mm),
-                at + ": material " + num(cut.rub_mm) + " mm above the tool's cutting length (" +
-                    num(tool.cutting_length_mm) + " mm) at x " + num(cut.rub_x_mm) + ", y " +
-                    num(cut.rub_y_mm) + " (model frame): the shank rubs");
+                "x " + detail::fmt(cut.rub_x_mm) + ", y " + detail::fmt(cut.rub_y_mm),
+                at + ": material " + detail::fmt(cut.rub_mm) + " mm above the tool's cutting length (" +
+                    detail::fmt(tool.cutting_length_mm) + " mm) at x " + detail::fmt(cut.rub_x_mm) + ", y " +
+                    detail::fmt(cut.rub_y_mm) + " (model frame): the shank rubs");
     const bool cut_without_spindle = !m.rapid && !m.spindle_on && depth > opt.rapid_tol_mm;
     if (worst_rapid > opt.rapid_tol_mm)
       violation(ViolationKind::kRapidCut, m.line, worst_rapid, "",
-                at + ": a rapid move cuts " + num(worst_rapid) + " mm of material");
+                at + ": a rapid move cuts " + detail::fmt(worst_rapid) + " mm of material");
     if (cut_without_spindle)
       violation(ViolationKind::kSpindleOff, m.line, depth, "", at + ": cuts material with the spindle off");
     cx = x, cy = y, cz = z;
@@ -574,12 +566,12 @@ VerifyReport verify_toolpath(const std::string& path, const Machine& machine,
   const Bounds& bd = rep.bounds_mm;
   if (bd.x_max - bd.x_min > machine.work_x_mm + 1e-9 || bd.y_max - bd.y_min > machine.work_y_mm + 1e-9)
     violation(ViolationKind::kWorkArea, 0, 0, "",
-              "the moves span " + num(bd.x_max - bd.x_min) + " x " + num(bd.y_max - bd.y_min) +
-                  " mm, more than " + machine.name + "'s work area");
+              "the moves span " + detail::fmt(bd.x_max - bd.x_min) + " x " +
+                  detail::fmt(bd.y_max - bd.y_min) + " mm, more than " + machine.name + "'s work area");
   if (bd.z_max - bd.z_min > machine.z_travel_mm + 1e-9)
     violation(ViolationKind::kZTravel, 0, bd.z_max - bd.z_min, "",
-              "the moves span " + num(bd.z_max - bd.z_min) + " mm in Z, more than " + machine.name +
-                  "'s Z travel of " + num(machine.z_travel_mm) + " mm");
+              "the moves span " + detail::fmt(bd.z_max - bd.z_min) + " mm in Z, more than " + machine.name +
+                  "'s Z travel of " + detail::fmt(machine.z_travel_mm) + " mm");
 
   // Machined surface against the design and against the best surface the (last) tool can leave.
   HeightMap env;
@@ -608,9 +600,10 @@ VerifyReport verify_toolpath(const std::string& path, const Machine& machine,
   rep.rms_deviation_mm = n ? std::sqrt(sum2 / n) : 0;
   if (rep.gouge.mm > opt.gouge_tol_mm)
     violation(ViolationKind::kGouge, 0, rep.gouge.mm,
-              "x " + num(rep.gouge.x_mm) + ", y " + num(rep.gouge.y_mm),
-              "gouge of " + num(rep.gouge.mm) + " mm below the design at x " + num(rep.gouge.x_mm) + ", y " +
-                  num(rep.gouge.y_mm) + " mm (tolerance " + num(opt.gouge_tol_mm) + " mm)");
+              "x " + detail::fmt(rep.gouge.x_mm) + ", y " + detail::fmt(rep.gouge.y_mm),
+              "gouge of " + detail::fmt(rep.gouge.mm) + " mm below the design at x " +
+                  detail::fmt(rep.gouge.x_mm) + ", y " + detail::fmt(rep.gouge.y_mm) + " mm (tolerance " +
+                  detail::fmt(opt.gouge_tol_mm) + " mm)");
   rep.machined = std::move(stock);
   return rep;
 }
