@@ -4,7 +4,9 @@
 #include <cstdio>
 
 #include "appfab/color/difference.h"
+#include "appfab/core/bands.h"
 #include "appfab/core/error.h"
+#include "appfab/core/parallel.h"
 
 namespace appfab::editor {
 
@@ -16,6 +18,7 @@ void EditorOptions::validate() const {
           "must be in [2, 4096]");
   require(std::isfinite(profile_r_max_mm) && profile_r_max_mm > 0, "profile_r_max_mm", profile_r_max_mm,
           "must be finite and > 0");
+  require(threads >= 1 && threads <= 64, "threads", threads, "must be in [1, 64]");
   preview.validate();
   gamut.validate();
 }
@@ -39,6 +42,18 @@ Target Editor::target_from_rho(const std::string& name, const std::vector<double
     throw Error(ErrorCode::kInvalidArgument,
                 "target '" + name + "': its slab has " + std::to_string(slab->bands.size()) + " bands");
   return Target{name, rho, slab};
+}
+
+Target Editor::target_from_measurement(const Measurement& m, const std::string& name,
+                                       const std::optional<Slab>& slab) const {
+  model_.check_measurement(m, name);
+  std::vector<double> centres, rho;
+  for (const auto& b : m.bands) {
+    centres.push_back(b.centre_nm);
+    rho.push_back(b.rho);
+  }
+  check_band_centres(centres, name, pigments_.band_centres_nm, "pigments");
+  return target_from_rho(name, rho, slab);
 }
 
 namespace {
@@ -142,55 +157,61 @@ EditorState Editor::evaluate(const recipe::Recipe& recipe, const std::optional<T
   const recipe::Recipe& base = st.current.recipe;
   st.jacobian = colour_jacobian(colour_, x, recipe.thickness_mm);   // §3.7.2
   st.translucency = translucency_basis(st.jacobian, pigments_, x);  // §3.7.3
+  // The twelve directions first (cheap), then their states in parallel (independent of the thread count).
+  struct Request {
+    std::string name, kind, reason;
+    std::optional<Eigen::VectorXd> delta;
+  };
+  std::vector<Request> requests;
   // Colour: ±lab_step along L*, a*, b*.
   const char* axes = "Lab";
   for (int axis = 0; axis < 3; ++axis)
     for (int sign : {+1, -1}) {
-      const std::string name = std::string(sign > 0 ? "+" : "-") + axes[axis];
-      std::optional<Eigen::VectorXd> delta;
-      std::string why;
+      Request q{std::string(sign > 0 ? "+" : "-") + axes[axis], "colour", "", std::nullopt};
       if (st.jacobian.reachable(axis)) {
         color::Lab d{0, 0, 0};
         (axis == 0 ? d.L : axis == 1 ? d.a : d.b) = sign * options.lab_step;
-        delta = colour_step(st.jacobian, d);  // Δc = V_Lab ΔLab
+        q.delta = colour_step(st.jacobian, d);  // Δc = V_Lab ΔLab
       } else {
-        why = std::string("the pigments cannot move ") +
-              (axis == 0   ? "L*"
-               : axis == 1 ? "a*"
-                           : "b*") +
-              " independently (colour Jacobian of rank " + std::to_string(st.jacobian.rank) + ")";
+        q.reason = std::string("the pigments cannot move ") +
+                   (axis == 0   ? "L*"
+                    : axis == 1 ? "a*"
+                                : "b*") +
+                   " independently (colour Jacobian of rank " + std::to_string(st.jacobian.rank) + ")";
       }
-      st.variations.push_back(
-          make_variation(*this, base, x, name, "colour", delta, why, st.target_lab, options));
+      requests.push_back(std::move(q));
     }
   // Translucency: ±T scales ⟨σ_t⟩ by s or 1/s; ±S, ±R of length (s − 1)|x|.
   const TranslucencyBasis& tb = st.translucency;
   const double s = options.sigma_t_scale;
   const double mean_t = st.current.mean_sigma_t_per_mm;
   for (int sign : {+1, -1}) {
-    std::optional<Eigen::VectorXd> delta;
+    Request q{sign > 0 ? "+T" : "-T", "translucency", tb.t_reason, std::nullopt};
     if (tb.t) {
       const double slope = tb.gradient.dot(*tb.t);  // d⟨σ_t⟩ per unit length along T (exact)
       const double target_t = sign > 0 ? s * mean_t : mean_t / s;
-      delta = *tb.t * ((target_t - mean_t) / slope);
+      q.delta = *tb.t * ((target_t - mean_t) / slope);
     }
-    st.variations.push_back(make_variation(*this, base, x, sign > 0 ? "+T" : "-T", "translucency", delta,
-                                           tb.t_reason, st.target_lab, options));
+    requests.push_back(std::move(q));
   }
   const Eigen::Map<const Eigen::VectorXd> xv(x.data(), static_cast<Eigen::Index>(x.size()));
   const double length = (s - 1.0) * xv.norm();
   for (const auto& [dir, why, letter] :
        {std::tuple{&tb.s, &tb.s_reason, 'S'}, std::tuple{&tb.r, &tb.r_reason, 'R'}})
     for (int sign : {+1, -1}) {
-      std::optional<Eigen::VectorXd> delta;
-      std::string reason = *why;
+      Request q{std::string(sign > 0 ? "+" : "-") + letter, "translucency", *why, std::nullopt};
       if (*dir && length > 0)
-        delta = **dir * (sign * length);
+        q.delta = **dir * (sign * length);
       else if (*dir)
-        reason = "the recipe has no pigments to move";
-      st.variations.push_back(make_variation(*this, base, x, std::string(sign > 0 ? "+" : "-") + letter,
-                                             "translucency", delta, reason, st.target_lab, options));
+        q.reason = "the recipe has no pigments to move";
+      requests.push_back(std::move(q));
     }
+  st.variations.resize(requests.size());
+  parallel_for(requests.size(), options.threads, [&](std::size_t i) {
+    const Request& q = requests[i];
+    st.variations[i] =
+        make_variation(*this, base, x, q.name, q.kind, q.delta, q.reason, st.target_lab, options);
+  });
   return st;
 }
 

@@ -6,8 +6,10 @@
 //   exits
 #include <benchmark/benchmark.h>
 
+#include <cstdio>
 #include <cstring>
-#include <filesystem>
+
+#include "appfab/color/difference.h"
 
 #include "appfab/editor/editor.h"
 
@@ -15,19 +17,22 @@ namespace {
 
 using namespace appfab;
 
-recipe::Recipe six_pigments() {
+// All six Table A.3 pigments; scale 0.1 makes a translucent recipe (diffusion length ~2 mm).
+recipe::Recipe six_pigments(double scale = 1.0) {
   recipe::Recipe r;
   r.name = "six";
-  r.concentrations = {{"white", 0.01},   {"yellow", 0.002}, {"red", 0.001},
-                      {"green", 0.0008}, {"blue", 0.0006},  {"black", 0.0002}};
+  r.concentrations = {{"white", 0.01 * scale},   {"yellow", 0.002 * scale}, {"red", 0.001 * scale},
+                      {"green", 0.0008 * scale}, {"blue", 0.0006 * scale},  {"black", 0.0002 * scale}};
   r.thickness_mm = 10.0;
   return r;
 }
 
-// Spec Table A.3 pigments (three bands), all six in the recipe.
+// Spec Table A.3 pigments (three bands), all six in the recipe; the argument is EditorOptions::threads.
+// Wall time and the whole process's CPU time (both threads).
 void BM_EditorTwelveVariations256(benchmark::State& state) {
   const editor::Editor ed(fit::table_a3_pigments(), fit::ForwardModel{}, "D65");
   editor::EditorOptions o;  // 256² previews at 0.05 mm/px
+  o.threads = static_cast<int>(state.range(0));
   const recipe::Recipe r = six_pigments();
   int available = 0;
   for (auto _ : state) {
@@ -38,13 +43,19 @@ void BM_EditorTwelveVariations256(benchmark::State& state) {
   }
   state.counters["available"] = available;
 }
-BENCHMARK(BM_EditorTwelveVariations256)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EditorTwelveVariations256)
+    ->Arg(1)
+    ->Arg(2)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 // The same without previews: the numerical part alone (Jacobian, SVD, bases, gamut, 13 states).
 void BM_EditorTwelveVariationsNoPreview(benchmark::State& state) {
   const editor::Editor ed(fit::table_a3_pigments(), fit::ForwardModel{}, "D65");
   editor::EditorOptions o;
   o.previews = false;
+  o.threads = 1;
   const recipe::Recipe r = six_pigments();
   for (auto _ : state) benchmark::DoNotOptimize(ed.evaluate(r, std::nullopt, o).variations.size());
 }
@@ -63,20 +74,75 @@ void BM_ShadowEdge256(benchmark::State& state) {
 }
 BENCHMARK(BM_ShadowEdge256)->Unit(benchmark::kMillisecond);
 
-int write_pngs(const std::string& dir) {
+// Fig. 3.7 as one picture: row 1 the current recipe and ±L*, ±a*, ±b*; row 2 the current recipe and
+// ±T, ±S, ±R; tiles of 128² px at 0.1 mm/px, unavailable variations black (the spec's "blacked out"),
+// for the translucent recipe (six_pigments(0.1)) and the dense one (six_pigments()) below it.
+int write_sheet(const std::string& path) {
   const editor::Editor ed(fit::table_a3_pigments(), fit::ForwardModel{}, "D65");
-  const editor::EditorState st = ed.evaluate(six_pigments(), std::nullopt, editor::EditorOptions{});
-  std::filesystem::create_directories(dir);
-  editor::write_png(dir + "/current.png", st.current.preview.rgb);
-  for (const auto& v : st.variations)
-    if (v.state) editor::write_png(dir + "/" + v.name + ".png", v.state->preview.rgb);
+  editor::EditorOptions o;
+  o.preview.width_px = o.preview.height_px = 128;
+  o.preview.mm_per_px = 0.1;
+  const int tile = 128, gap = 4, cols = 7, rows = 4;
+  Image8 sheet(cols * tile + (cols + 1) * gap, rows * tile + (rows + 1) * gap, 3, 128);
+  auto put = [&](int col, int row, const Image8* img) {
+    for (int y = 0; y < tile; ++y)
+      for (int x = 0; x < tile; ++x)
+        for (int c = 0; c < 3; ++c)
+          sheet.at(gap + col * (tile + gap) + x, gap + row * (tile + gap) + y, c) =
+              img ? img->at(x, y, c) : 0;
+  };
+  for (int block = 0; block < 2; ++block) {
+    const editor::EditorState st = ed.evaluate(six_pigments(block == 0 ? 0.1 : 1.0), std::nullopt, o);
+    for (int row = 0; row < 2; ++row) {
+      put(0, 2 * block + row, &st.current.preview.rgb);
+      for (int k = 0; k < 6; ++k) {
+        const editor::Variation& v = st.variations[static_cast<std::size_t>(row * 6 + k)];
+        put(k + 1, 2 * block + row, v.state ? &v.state->preview.rgb : nullptr);
+      }
+    }
+  }
+  editor::write_png(path, sheet);
+  return 0;
+}
+
+// The measured figures of docs/editor.md: what each variation does to Lab and ⟨σ_t⟩.
+int report(double scale) {
+  const editor::Editor ed(fit::table_a3_pigments(), fit::ForwardModel{}, "D65");
+  editor::EditorOptions o;
+  o.previews = false;
+  const editor::EditorState st = ed.evaluate(six_pigments(scale), std::nullopt, o);
+  const color::Lab& l0 = st.current.lab;
+  std::printf("current: L* %.3f a* %.3f b* %.3f  <sigma_t> %.4f /mm  (lab_step %.3g, sigma_t_scale %.3g)\n",
+              l0.L, l0.a, l0.b, st.current.mean_sigma_t_per_mm, o.lab_step, o.sigma_t_scale);
+  std::printf("singular values of J: %.6g %.6g %.6g\n", st.jacobian.singular_values[0],
+              st.jacobian.singular_values[1], st.jacobian.singular_values[2]);
+  std::printf("%-4s %-9s %9s %9s %9s %12s %12s  %s\n", "var", "available", "dL*", "da*", "db*", "dE00_err",
+              "sigma_t/cur", "reason");
+  for (std::size_t i = 0; i < st.variations.size(); ++i) {
+    const editor::Variation& v = st.variations[i];
+    if (!v.state) {
+      std::printf("%-4s %-9s %9s %9s %9s %12s %12s  %s\n", v.name.c_str(), "no", "", "", "", "", "",
+                  v.reason.c_str());
+      continue;
+    }
+    const color::Lab& l = v.state->lab;
+    color::Lab want = l0;  // the requested colour: current + ΔLab (colour), current (translucency)
+    if (i < 6) {
+      const double d = (i % 2 == 0 ? 1.0 : -1.0) * o.lab_step;
+      (i < 2 ? want.L : i < 4 ? want.a : want.b) += d;
+    }
+    std::printf("%-4s %-9s %9.4f %9.4f %9.4f %12.3e %12.6f\n", v.name.c_str(), "yes", l.L - l0.L, l.a - l0.a,
+                l.b - l0.b, color::ciede2000(l, want),
+                v.state->mean_sigma_t_per_mm / st.current.mean_sigma_t_per_mm);
+  }
   return 0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc == 3 && std::strcmp(argv[1], "--png") == 0) return write_pngs(argv[2]);
+  if (argc == 3 && std::strcmp(argv[1], "--sheet") == 0) return write_sheet(argv[2]);
+  if (argc == 2 && std::strcmp(argv[1], "--report") == 0) return report(1.0) | report(0.1);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

@@ -97,3 +97,40 @@ TEST(Editor, BadInputsNameTheField) {
 
 }  // namespace
 }  // namespace appfab::editor
+
+namespace appfab::editor {
+namespace {
+
+TEST(Editor, ResultDoesNotDependOnTheThreadCount) {
+  const Editor ed(fit::table_a3_pigments(), fit::ForwardModel{}, "D65");
+  EditorOptions o;
+  o.preview.width_px = 32;
+  o.preview.height_px = 4;
+  o.threads = 1;
+  const nlohmann::json one = to_json(ed.evaluate(testing::six_pigment_recipe(), std::nullopt, o), true);
+  o.threads = 3;
+  const nlohmann::json three = to_json(ed.evaluate(testing::six_pigment_recipe(), std::nullopt, o), true);
+  EXPECT_EQ(one, three);
+}
+
+TEST(Editor, TargetFromAMeasurementChecksBandsAndEta) {
+  const Editor ed(fit::table_a3_pigments(), fit::ForwardModel{}, "D65");
+  Measurement m;
+  m.eta = 1.41;
+  for (double nm : {465.0, 530.0, 630.0}) {
+    BandMeasurement b;
+    b.centre_nm = nm;
+    b.rho = 0.5;
+    m.bands.push_back(b);
+  }
+  const Target t = ed.target_from_measurement(m, "'m.json'");
+  EXPECT_EQ(t.rho, (std::vector<double>{0.5, 0.5, 0.5}));
+  m.bands[1].centre_nm = 550;
+  EXPECT_THROW(ed.target_from_measurement(m, "'m.json'"), Error);
+  m.bands[1].centre_nm = 530;
+  m.eta = 1.5;
+  EXPECT_THROW(ed.target_from_measurement(m, "'m.json'"), Error);
+}
+
+}  // namespace
+}  // namespace appfab::editor

@@ -27,7 +27,8 @@
 //   Target: ρ per band (a measurement's ρ̄ or a recipe's ρ) in the pigment set's band order, its Lab
 //   taken through the same colorimeter; the slab (optional) gives its own shadow-edge preview.
 //   EditorOptions::validate(): lab_step finite and > 0, sigma_t_scale finite and > 1, profile_samples
-//   in [2, 4096], profile_r_max_mm finite and > 0, the preview and gamut options.
+//   in [2, 4096], profile_r_max_mm finite and > 0, threads in [1, 64] (the variations are computed on
+//   that many threads; the result does not depend on it), the preview and gamut options.
 //   to_json(state, previews): the state as JSON ("appfab.editor_state" v1, docs/editor.md and
 //   docs/formats.md); previews = true adds each preview's RGB8 pixels as base64 ("rgb8_base64", row
 //   major, 3 bytes a pixel).
@@ -48,6 +49,7 @@
 #include "appfab/editor/translucency.h"
 #include "appfab/fit/forward.h"
 #include "appfab/fit/pigments.h"
+#include "appfab/io/measurement.h"
 #include "appfab/recipe/color.h"
 #include "appfab/recipe/recipe.h"
 
@@ -63,6 +65,7 @@ struct EditorOptions {
   GamutLimits gamut;
   int profile_samples = 64;
   double profile_r_max_mm = 5.0;
+  int threads = 2;  // the twelve variations in parallel; results do not depend on it
   void validate() const;
 };
 
@@ -124,6 +127,10 @@ class Editor {
   // A target from band values (ρ̄ of a measurement).
   Target target_from_rho(const std::string& name, const std::vector<double>& rho,
                          const std::optional<Slab>& slab = std::nullopt) const;
+  // A target from a measurement's ρ̄ per band: its eta must be the model's (ForwardModel::
+  // check_measurement) and its band centres the pigments' (core/bands.h), errors naming `name`.
+  Target target_from_measurement(const Measurement& m, const std::string& name,
+                                 const std::optional<Slab>& slab = std::nullopt) const;
 
   static HistoryEntry history_entry(const RecipeState& state, const std::string& label);
 
