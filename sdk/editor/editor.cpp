@@ -7,6 +7,7 @@
 #include "appfab/core/bands.h"
 #include "appfab/core/error.h"
 #include "appfab/core/parallel.h"
+#include "appfab/io/json_fields.h"
 
 namespace appfab::editor {
 
@@ -213,6 +214,25 @@ EditorState Editor::evaluate(const recipe::Recipe& recipe, const std::optional<T
         make_variation(*this, base, x, q.name, q.kind, q.delta, q.reason, st.target_lab, options);
   });
   return st;
+}
+
+EditorOptions options_from_json(const nlohmann::json& doc, const std::string& what,
+                                const EditorOptions& defaults) {
+  const JsonField f(doc, what);
+  f.object();
+  EditorOptions o = defaults;
+  o.lab_step = f.number_or("lab_step", o.lab_step);
+  o.sigma_t_scale = f.number_or("sigma_t_scale", o.sigma_t_scale);
+  o.previews = f.boolean_or("previews", o.previews);
+  if (auto t = f.find("threads")) o.threads = t->int32();
+  if (auto p = f.find("preview")) {
+    p->object();
+    if (auto w = p->find("width_px")) o.preview.width_px = w->int32();
+    if (auto h = p->find("height_px")) o.preview.height_px = h->int32();
+    o.preview.mm_per_px = p->number_or("mm_per_px", o.preview.mm_per_px);
+  }
+  o.validate();
+  return o;
 }
 
 HistoryEntry Editor::history_entry(const RecipeState& state, const std::string& label) {

@@ -132,5 +132,48 @@ TEST(Editor, TargetFromAMeasurementChecksBandsAndEta) {
   EXPECT_THROW(ed.target_from_measurement(m, "'m.json'"), Error);
 }
 
+TEST(Editor, OptionsFromARequestNameTheField) {
+  const EditorOptions o = options_from_json(
+      nlohmann::json::parse(R"({"lab_step": 1.5, "preview": {"width_px": 64, "mm_per_px": 0.1}})"),
+      "request");
+  EXPECT_EQ(o.lab_step, 1.5);
+  EXPECT_EQ(o.sigma_t_scale, EditorOptions{}.sigma_t_scale);
+  EXPECT_EQ(o.preview.width_px, 64);
+  EXPECT_EQ(o.preview.height_px, 256);
+  EXPECT_EQ(o.preview.mm_per_px, 0.1);
+  const auto message = [](const char* text) {
+    try {
+      options_from_json(nlohmann::json::parse(text), "request");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message(R"({"lab_step": "big"})").find("lab_step"), std::string::npos);
+  EXPECT_NE(message(R"({"sigma_t_scale": 0.5})").find("sigma_t_scale"), std::string::npos);
+  EXPECT_NE(message(R"({"preview": {"width_px": 1e9}})").find("width_px"), std::string::npos);
+  EXPECT_NE(message(R"([1, 2])").find("object"), std::string::npos);
+}
+
+TEST(Editor, SlabFromAFitUsesTheTableOrTheMeasuredRho) {
+  fit::MaterialFit mf;
+  mf.thickness_mm = 10.0;
+  for (double nm : {465.0, 530.0, 630.0}) {
+    fit::BandFit b;
+    b.centre_nm = nm;
+    b.albedo = 0.99;
+    b.sigma_t_per_mm = 2.0;
+    mf.bands.push_back(b);
+  }
+  const fit::ForwardModel model;
+  const Slab from_table = slab_from_fit(mf, model);
+  ASSERT_EQ(from_table.bands.size(), 3u);
+  EXPECT_EQ(from_table.bands[1].rho, model.rho(0.99, 2.0, 10.0));
+  EXPECT_EQ(from_table.bands[2].sigma_t_per_mm, 2.0);
+  const Slab measured = slab_from_fit(mf, model, std::vector<double>{0.4, 0.5, 0.6});
+  EXPECT_EQ(measured.rho(), (std::vector<double>{0.4, 0.5, 0.6}));
+  EXPECT_THROW(slab_from_fit(mf, model, std::vector<double>{0.4}), Error);
+}
+
 }  // namespace
 }  // namespace appfab::editor

@@ -146,6 +146,14 @@ class Editor {
   recipe::RecipeColorModel colour_;
 };
 
+// Options from a request's JSON object (what the page sends): every member optional, defaults from
+// `defaults`: lab_step, sigma_t_scale, previews, threads, preview {width_px, height_px, mm_per_px}.
+// Fields are read through io/json_fields.h (`what` names the document: "'request'"); the result is
+// validated. Errors: Error(kFormat) naming the field for a wrong type, Error(kInvalidArgument) for a
+// value out of range (EditorOptions::validate).
+EditorOptions options_from_json(const nlohmann::json& doc, const std::string& what,
+                                const EditorOptions& defaults = {});
+
 nlohmann::json to_json(const RecipeState& state, bool previews);
 nlohmann::json to_json(const EditorState& state, bool previews);
 std::string base64(const std::uint8_t* data, std::size_t size);
