@@ -10,11 +10,16 @@
 namespace appfab::editor {
 namespace {
 
+EditorOptions small_previews(int width_px, int height_px) {
+  EditorOptions o;
+  o.preview.width_px = width_px;
+  o.preview.height_px = height_px;
+  return o;
+}
+
 TEST(Editor, TwelveVariationsAroundASixPigmentRecipe) {
   const Editor ed(fit::table_a3_pigments(), fit::ForwardModel{}, "D65");
-  EditorOptions o;
-  o.preview.width_px = 64;
-  o.preview.height_px = 16;
+  const EditorOptions o = small_previews(64, 16);
   const recipe::Recipe r = testing::six_pigment_recipe();
   const Target target = ed.target_from_rho("t", ed.state_of(r, std::nullopt, o).rho);
   const EditorState st = ed.evaluate(r, target, o);
@@ -95,17 +100,9 @@ TEST(Editor, BadInputsNameTheField) {
   }
 }
 
-}  // namespace
-}  // namespace appfab::editor
-
-namespace appfab::editor {
-namespace {
-
 TEST(Editor, ResultDoesNotDependOnTheThreadCount) {
   const Editor ed(fit::table_a3_pigments(), fit::ForwardModel{}, "D65");
-  EditorOptions o;
-  o.preview.width_px = 32;
-  o.preview.height_px = 4;
+  EditorOptions o = small_previews(32, 4);
   o.threads = 1;
   const nlohmann::json one = to_json(ed.evaluate(testing::six_pigment_recipe(), std::nullopt, o), true);
   o.threads = 3;
