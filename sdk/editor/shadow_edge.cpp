@@ -120,6 +120,7 @@ EdgeImage render_shadow_edge(const Slab& slab, const color::BandColorimeter& col
     for (std::size_t b = 0; b < nb; ++b)
       v[b] = slab.bands[b].rho * shape[static_cast<std::size_t>(i) * nb + b];
     const color::SrgbColour c = colorimeter.srgb(v);  // reconstruction → XYZ → sRGB
+    img.column_clipped.push_back(c.clipped ? 1 : 0);
     if (c.clipped) ++img.clipped_columns;
     img.max_excess = std::max(img.max_excess, c.excess);
     column[static_cast<std::size_t>(i)] = c.rgb8;

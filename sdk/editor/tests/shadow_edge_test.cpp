@@ -97,6 +97,37 @@ TEST(ShadowEdge, ImageFarLitSideIsTheSlabColourAndDarkSideGoesToZero) {
   EXPECT_LT(luma(255), luma(0) / 4);
 }
 
+// Clipping is reported per column. A saturated slab (all of its reflectance in the green band:
+// linear sRGB blue −0.14) is clipped on its lit side with the lit colour's excess. The six-pigment
+// slab is in gamut on its lit half; its far dark side, band values → 0, is the reconstruction's
+// affine offset (Y −0.76 of 100): black to 2/255, and reported as clipped (shadow_edge.h).
+TEST(ShadowEdge, ClippingIsReported) {
+  Fixture f;
+  Slab green = f.slab;
+  green.bands[0].rho = 0.001;
+  green.bands[1].rho = 1.0;
+  green.bands[2].rho = 0.001;
+  EdgeOptions o;
+  o.width_px = 64;
+  o.height_px = 2;
+  o.mm_per_px = 1.0;
+  const EdgeImage img = render_shadow_edge(green, f.colour.colorimeter(), o);
+  const color::SrgbColour lit = f.colour.colorimeter().srgb(green.rho());
+  ASSERT_TRUE(lit.clipped);
+  ASSERT_EQ(img.column_clipped.size(), 64u);
+  EXPECT_EQ(img.column_clipped[0], 1);
+  EXPECT_GE(img.max_excess, lit.excess - 1e-12);
+  const EdgeImage plain = render_shadow_edge(f.slab, f.colour.colorimeter(), o);
+  for (int i = 0; i < 32; ++i) EXPECT_EQ(plain.column_clipped[static_cast<std::size_t>(i)], 0) << i;
+  EXPECT_EQ(plain.column_clipped[63], 1);
+  const color::Xyz dark = f.colour.colorimeter().xyz(plain.band_values[63]);
+  EXPECT_LT(std::abs(dark.Y), 1.0);
+  for (int ch = 0; ch < 3; ++ch) EXPECT_LE(plain.rgb.at(63, 0, ch), 2);  // black to 2/255
+  int counted = 0;
+  for (auto c : plain.column_clipped) counted += c;
+  EXPECT_EQ(counted, plain.clipped_columns);
+}
+
 TEST(ShadowEdge, SideBySideAndPng) {
   Fixture f;
   EdgeOptions o;

@@ -18,9 +18,12 @@
 //   it. (The profile's level is the ρ table's, as in the forward model; QD only shapes it.)
 //   Pixels: column i is at x = (i + ½ − W/2) · mm_per_px (the edge runs down the image centre, lit on
 //   the left); every row is the same (the light is a straight edge). Band values → colour through
-//   color::BandColorimeter (reconstruction → XYZ → sRGB, clipped colours reported: clipped_columns
-//   and max_excess), RGB8 pixels (Image8, 3 channels). EdgeOptions::validate(): width_px and
-//   height_px in [1, 4096], mm_per_px finite and > 0.
+//   color::BandColorimeter (reconstruction → XYZ → sRGB, clipped colours reported: clipped_columns,
+//   column_clipped and max_excess), RGB8 pixels (Image8, 3 channels). The reconstruction is affine
+//   (color/reconstruction.h), so band values → 0 on the far dark side give its offset, not a zero
+//   spectrum: with the default Munsell basis on the Table A.3 bands that is XYZ (−0.78, −0.76, −0.06)
+//   of a white Y = 100 — shown black (to 2/255) and counted as clipped (linear sRGB −0.013).
+//   EdgeOptions::validate(): width_px and height_px in [1, 4096], mm_per_px finite and > 0.
 //   render_side_by_side(target, replica): both at the same scale, target on the left, replica on the
 //   right, separated by gap_px columns of mid grey (128); each half is also returned alone.
 //   write_png(path, image): through the project's PNG writer (io/png.h, atomic).
@@ -28,6 +31,7 @@
 //   or α/σ_t out of the profile's range (optics/qd.h message, naming the band).
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -73,6 +77,7 @@ struct EdgeImage {
   std::vector<double> x_mm;                      // per column
   std::vector<std::vector<double>> band_values;  // [column][band], ρ · S(x)
   int clipped_columns = 0;                       // columns whose sRGB colour was clipped
+  std::vector<std::uint8_t> column_clipped;      // per column: 1 where clipped
   double max_excess = 0.0;                       // largest linear-sRGB excess over [0, 1]
   Image8 rgb;                                    // width × height × 3, sRGB-encoded
 };
