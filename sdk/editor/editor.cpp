@@ -130,6 +130,15 @@ RecipeState Editor::state_of(const recipe::Recipe& recipe, const std::optional<T
   std::optional<color::Lab> target_lab;
   if (target) target_lab = colour_.lab_from_rho(target->rho);
   const std::vector<double> x = fractions_of(pigments_, recipe);
+  // A negative fraction or a negative base is no material at all (it cannot be shown, unlike a
+  // recipe over the master-batch limit or one the planner cannot weigh).
+  double sum = 0.0;
+  const std::vector<std::string> names = pigment_names(pigments_);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    require(x[i] >= 0.0, "recipe: pigment '" + names[i] + "'", x[i], "must be >= 0");
+    sum += x[i];
+  }
+  require(sum <= 1.0, "recipe: the pigments' sum", sum, "must be <= 1 (the base is the rest)");
   RecipeState s = state_at(*this, recipe, x, target_lab, options);
   s.recipe.name = recipe.name;
   s.recipe.provenance = recipe.provenance;

@@ -91,6 +91,19 @@ TEST(Editor, BadInputsNameTheField) {
   recipe::Recipe r = testing::six_pigment_recipe();
   r.concentrations["gold"] = 0.001;
   EXPECT_THROW(ed.evaluate(r, std::nullopt, o), Error);
+  r = testing::six_pigment_recipe();
+  r.concentrations["red"] = -0.001;
+  try {
+    ed.evaluate(r, std::nullopt, o);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("pigment 'red'"), std::string::npos) << e.what();
+  }
+  r = testing::six_pigment_recipe();
+  r.concentrations["white"] = 0.2;  // over the master batch: shown, not available
+  const RecipeState over = ed.state_of(r, std::nullopt, o);
+  EXPECT_FALSE(over.available);
+  EXPECT_NE(over.reason.find("above the master batch"), std::string::npos) << over.reason;
   o.lab_step = -1;
   try {
     ed.evaluate(testing::six_pigment_recipe(), std::nullopt, o);

@@ -8,8 +8,10 @@
 //   must outlive the editor) and the illuminant the colours are computed under (color::illuminant
 //   names: "D65", "A", "planck:4700"); colours use recipe::RecipeColorModel::with_defaults.
 //   evaluate(recipe, target, options):
-//     current: the recipe's state (fractions_of(): unknown pigments are Error(kNotFound)); a recipe
-//       outside the gamut is still shown, with `available` false and the reason.
+//     current: the recipe's state (fractions_of(): unknown pigments are Error(kNotFound); a negative
+//       fraction or fractions summing above 1 are Error(kInvalidArgument) naming the pigment); a
+//       recipe outside the gamut otherwise (over the master batch, not weighable) is still shown,
+//       with `available` false and the reason.
 //     colour variations "+L" "-L" "+a" "-a" "+b" "-b": Δx = V_Lab ΔLab with ΔLab = ±lab_step along
 //       that axis (CIELAB units, i.e. ΔE*ab = lab_step to first order; colour_variations.h).
 //     translucency variations "+T" "-T": x + α T with α chosen so that ⟨σ_t⟩ becomes s ⟨σ_t⟩ (+T) or
