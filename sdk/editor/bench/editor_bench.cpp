@@ -2,8 +2,9 @@
 // twelve variations (±L*, ±a*, ±b*, ±T, ±S, ±R) recomputed with their shadow-edge previews at 256²
 // px (docs/editor.md: target < 50 ms on the 2-core machine).
 //   bench_editor [benchmark flags]
-//   bench_editor --png DIR   writes the current recipe's preview and the twelve variations' to DIR, then
-//   exits
+//   bench_editor --sheet out.png          Fig. 3.7 as one picture (write_sheet), then exit
+//   bench_editor --side-by-side out.png   a recipe against its +T variation (render_side_by_side), then exit
+//   bench_editor --report                 what each variation does to Lab and <sigma_t> (docs/editor.md)
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
@@ -105,6 +106,23 @@ int write_sheet(const std::string& path) {
   return 0;
 }
 
+// render_side_by_side as `appfab compare` uses it: the translucent recipe (left) against its +T
+// variation (right, ⟨σ_t⟩ × 1.2, same colour), 256 × 128 px each at 0.05 mm/px.
+int write_side_by_side(const std::string& path) {
+  const editor::Editor ed(fit::table_a3_pigments(), fit::ForwardModel{}, "D65");
+  editor::EditorOptions o;
+  o.previews = false;
+  const editor::EditorState st = ed.evaluate(six_pigments(0.1), std::nullopt, o);
+  const editor::Variation& t = st.variations[6];
+  if (!t.state) return 1;
+  editor::EdgeOptions e;
+  e.height_px = 128;
+  editor::write_png(
+      path,
+      editor::render_side_by_side(st.current.slab, t.state->slab, ed.colour_model().colorimeter(), e).rgb);
+  return 0;
+}
+
 // The measured figures of docs/editor.md: what each variation does to Lab and ⟨σ_t⟩.
 int report(double scale) {
   const editor::Editor ed(fit::table_a3_pigments(), fit::ForwardModel{}, "D65");
@@ -142,6 +160,7 @@ int report(double scale) {
 
 int main(int argc, char** argv) {
   if (argc == 3 && std::strcmp(argv[1], "--sheet") == 0) return write_sheet(argv[2]);
+  if (argc == 3 && std::strcmp(argv[1], "--side-by-side") == 0) return write_side_by_side(argv[2]);
   if (argc == 2 && std::strcmp(argv[1], "--report") == 0) return report(1.0) | report(0.1);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
