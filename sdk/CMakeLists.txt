@@ -3,6 +3,7 @@
 # Modules in dependency order; a module folder is added once it exists.
 set(APPFAB_SDK_INCLUDE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/include)
 set(APPFAB_SDK_MODULES core io color optics usb device camera capture calibration fit recipe perceptual)
+list(APPEND APPFAB_SDK_MODULES scene)  # renderer export (docs/export.md)
 foreach(module IN LISTS APPFAB_SDK_MODULES)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})

@@ -1,0 +1,99 @@
+// Scene export (appfab/scene/export.h): the material a recipe gives, the options' checks and the
+// values the writers put in the scene. The renderers' own parsing is checked by
+// tests/python/test_export.py (xml.etree and a pbrt tokenizer) together with the transport check.
+#include "appfab/scene/export.h"
+
+#include <gtest/gtest.h>
+
+#include "appfab/core/error.h"
+
+namespace appfab::scene {
+namespace {
+
+SceneMaterial two_band() {
+  SceneMaterial m;
+  m.name = "test";
+  m.eta = 1.41;
+  m.thickness_mm = 5;
+  m.bands = {{450, 4.0, 1.0}, {650, 9.0, 1.0}};  // sigma_t 5 and 10 per mm
+  return m;
+}
+
+TEST(SceneExport, RecipeMaterialIsTheMixOfEq313) {
+  const fit::PigmentSet p = fit::table_a3_pigments();
+  recipe::Recipe r;
+  r.name = "mix";
+  r.thickness_mm = 3;
+  r.concentrations = {{p.components[1], 0.01}};
+  const SceneMaterial m = material_from_recipe(r, p, 1.45);
+  const std::vector<double> c = p.concentration_vector(r.concentrations);
+  ASSERT_EQ(m.bands.size(), p.num_bands());
+  for (std::size_t b = 0; b < p.num_bands(); ++b) {
+    EXPECT_EQ(m.bands[b].centre_nm, p.band_centres_nm[b]);
+    EXPECT_DOUBLE_EQ(m.bands[b].sigma_s_per_mm, p.mix(c, b).sigma_s_per_mm);
+    EXPECT_DOUBLE_EQ(m.bands[b].sigma_a_per_mm, p.mix(c, b).sigma_a_per_mm);
+  }
+  EXPECT_EQ(m.eta, 1.45);
+  EXPECT_EQ(m.thickness_mm, 3);
+}
+
+TEST(SceneExport, MitsubaNormalisesSigmaTAndStatesTheScale) {
+  ExportOptions o;
+  o.scene_unit_mm = 10;  // 1 scene unit = 1 cm
+  const std::string xml = mitsuba3_xml(two_band(), o);
+  EXPECT_NE(xml.find("<spectrum name=\"sigma_t\" value=\"450:0.5, 650:1\"/>"), std::string::npos) << xml;
+  EXPECT_NE(
+      xml.find("<spectrum name=\"albedo\" value=\"450:0.80000000000000004, 650:0.90000000000000002\"/>"),
+      std::string::npos)
+      << xml;
+  EXPECT_NE(xml.find("<float name=\"scale\" value=\"100\"/>"), std::string::npos);  // 10 /mm * 10 mm
+  EXPECT_NE(xml.find("<float name=\"int_ior\" value=\"1.4099999999999999\"/>"), std::string::npos);
+  EXPECT_NE(xml.find("<scale x=\"5\" y=\"5\" z=\"0.25\"/>"), std::string::npos);  // 100 mm, 5 mm in cm
+}
+
+TEST(SceneExport, RgbSamplesTheBandsLinearlyInWavelength) {
+  ExportOptions o;
+  o.colour = ExportOptions::Colour::kRgb;
+  const std::string xml = mitsuba3_xml(two_band(), o);
+  // sigma_t at 610 / 550 / 465 nm: 9, 7.5, 5.375; normalised by 9.
+  EXPECT_NE(xml.find("<rgb name=\"sigma_t\" value=\"1, 0.83333333333333337, 0.59722222222222221\"/>"),
+            std::string::npos)
+      << xml;
+  EXPECT_DOUBLE_EQ(interpolate_bands({450, 650}, {5, 10}, 465), 5.375);
+  EXPECT_DOUBLE_EQ(interpolate_bands({450, 650}, {5, 10}, 400), 5);  // clamped
+  const std::string pbrt = pbrt_v4_scene(two_band(), o);
+  EXPECT_NE(pbrt.find("\"rgb sigma_s\" [ 8 6.5 4.375 ]"), std::string::npos) << pbrt;
+}
+
+TEST(SceneExport, SemiInfiniteIsAThousandMeanFreePaths) {
+  SceneMaterial m = two_band();
+  m.thickness_mm = std::numeric_limits<double>::infinity();
+  EXPECT_DOUBLE_EQ(m.slab_thickness_mm(), kSemiInfiniteOpticalThickness / 5.0);
+}
+
+TEST(SceneExport, ErrorsNameTheField) {
+  ExportOptions o;
+  o.scene_unit_mm = 0;
+  try {
+    (void)mitsuba3_xml(two_band(), o);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("scene_unit_mm"), std::string::npos);
+  }
+  SceneMaterial m = two_band();
+  m.bands[1].sigma_a_per_mm = -1;
+  try {
+    (void)pbrt_v4_scene(m, ExportOptions{});
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("bands[1].sigma_a_per_mm"), std::string::npos);
+  }
+  ExportOptions stl;
+  stl.mesh = "lens.stl";
+  EXPECT_THROW((void)pbrt_v4_scene(two_band(), stl), Error);
+  EXPECT_THROW((void)parse_colour("cmyk"), Error);
+  EXPECT_THROW((void)parse_lighting("sun"), Error);
+}
+
+}  // namespace
+}  // namespace appfab::scene
