@@ -48,3 +48,7 @@ target_link_libraries(appfab PRIVATE appfab::perceptual)
 
 # glog (Ceres' logger): main() keeps it quiet below FATAL; the fitters report failures as appfab::Error.
 target_link_libraries(appfab PRIVATE glog::glog)
+
+# export mitsuba3|pbrt-v4 (sdk/scene, docs/export.md): a material as a renderer's scene.
+target_sources(appfab PRIVATE cmd_export.cpp)
+target_link_libraries(appfab PRIVATE appfab::scene)

@@ -2,6 +2,7 @@
 #include "appfab/scene/export.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <numbers>
@@ -12,12 +13,11 @@
 namespace appfab::scene {
 namespace {
 
-// Shortest round-trip text of a double (17 significant digits), as nlohmann writes JSON numbers.
+// The shortest text that reads back as the same double (std::to_chars), as nlohmann writes JSON.
 std::string num(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
 }
 
 std::string xml_escape(const std::string& s) {

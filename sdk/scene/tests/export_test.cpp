@@ -42,12 +42,9 @@ TEST(SceneExport, MitsubaNormalisesSigmaTAndStatesTheScale) {
   o.scene_unit_mm = 10;  // 1 scene unit = 1 cm
   const std::string xml = mitsuba3_xml(two_band(), o);
   EXPECT_NE(xml.find("<spectrum name=\"sigma_t\" value=\"450:0.5, 650:1\"/>"), std::string::npos) << xml;
-  EXPECT_NE(
-      xml.find("<spectrum name=\"albedo\" value=\"450:0.80000000000000004, 650:0.90000000000000002\"/>"),
-      std::string::npos)
-      << xml;
+  EXPECT_NE(xml.find("<spectrum name=\"albedo\" value=\"450:0.8, 650:0.9\"/>"), std::string::npos) << xml;
   EXPECT_NE(xml.find("<float name=\"scale\" value=\"100\"/>"), std::string::npos);  // 10 /mm * 10 mm
-  EXPECT_NE(xml.find("<float name=\"int_ior\" value=\"1.4099999999999999\"/>"), std::string::npos);
+  EXPECT_NE(xml.find("<float name=\"int_ior\" value=\"1.41\"/>"), std::string::npos);
   EXPECT_NE(xml.find("<scale x=\"5\" y=\"5\" z=\"0.25\"/>"), std::string::npos);  // 100 mm, 5 mm in cm
 }
 
@@ -56,7 +53,7 @@ TEST(SceneExport, RgbSamplesTheBandsLinearlyInWavelength) {
   o.colour = ExportOptions::Colour::kRgb;
   const std::string xml = mitsuba3_xml(two_band(), o);
   // sigma_t at 610 / 550 / 465 nm: 9, 7.5, 5.375; normalised by 9.
-  EXPECT_NE(xml.find("<rgb name=\"sigma_t\" value=\"1, 0.83333333333333337, 0.59722222222222221\"/>"),
+  EXPECT_NE(xml.find("<rgb name=\"sigma_t\" value=\"1, 0.8333333333333334, 0.5972222222222222\"/>"),
             std::string::npos)
       << xml;
   EXPECT_DOUBLE_EQ(interpolate_bands({450, 650}, {5, 10}, 465), 5.375);
