@@ -92,3 +92,9 @@ add_dependencies(color_cli_tests appfab)
 appfab_add_test(perceptual_cli_tests SOURCES perceptual/perceptual_cli_test.cpp
   LIBS appfab_test_support appfab::io nlohmann_json::nlohmann_json)
 add_dependencies(perceptual_cli_tests appfab)
+
+# appfab export mitsuba3|pbrt-v4 (docs/export.md): the scene files parsed (xml.etree, a pbrt-v4
+# tokenizer) and their medium re-traced by the project's Monte Carlo (python3-pytest).
+add_test(NAME export_scene_cli
+         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_export.py)
+set_tests_properties(export_scene_cli PROPERTIES TIMEOUT 300 LABELS python ENVIRONMENT "APPFAB=$<TARGET_FILE:appfab>")
