@@ -15,3 +15,6 @@ find_program(APPFAB_ADMESH_EXE admesh)
 if(APPFAB_ADMESH_EXE AND TARGET mesh_tests)
   target_compile_definitions(mesh_tests PRIVATE APPFAB_ADMESH="${APPFAB_ADMESH_EXE}")
 endif()
+
+# read_mesh (mesh/read.h): STL and OBJ through CGAL's readers, for `appfab export --mesh`.
+target_sources(appfab_mesh PRIVATE read.cpp)

@@ -51,4 +51,4 @@ target_link_libraries(appfab PRIVATE glog::glog)
 
 # export mitsuba3|pbrt-v4 (sdk/scene, docs/export.md): a material as a renderer's scene.
 target_sources(appfab PRIVATE cmd_export.cpp)
-target_link_libraries(appfab PRIVATE appfab::scene)
+target_link_libraries(appfab PRIVATE appfab::scene appfab::mesh)

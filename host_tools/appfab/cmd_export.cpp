@@ -2,12 +2,14 @@
 // medium in a dielectric slab (or a given mesh), lit as the §3.4 instrument lights it
 // (appfab/scene/export.h, docs/export.md).
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 
 #include "appfab/core/error.h"
 #include "appfab/fit/single.h"
 #include "appfab/io/atomic_file.h"
 #include "appfab/io/measurement.h"
+#include "appfab/mesh/read.h"
 #include "appfab/scene/export.h"
 #include "cli.h"
 #include "numbers.h"
@@ -17,7 +19,7 @@ namespace appfab::cli {
 namespace {
 
 struct ExportArgs {
-  std::string measurement, recipe, pigments, out, colour = "spectrum", lighting = "reflectance45";
+  std::string measurement, recipe, pigments, out, mesh, colour = "spectrum", lighting = "reflectance45";
   double eta = 0;
   scene::ExportOptions o;
   bool json = false;
@@ -50,8 +52,21 @@ void run_export(ExportArgs& a, bool mitsuba) {
   a.o.lighting = scene::parse_lighting(a.lighting);
   a.o.validate();
   const scene::SceneMaterial m = material_of(a);
-  const std::string text = mitsuba ? scene::mitsuba3_xml(m, a.o) : scene::pbrt_v4_scene(m, a.o);
-  write_file_atomic(a.out, text);
+  scene::SceneMesh mesh;
+  if (!a.mesh.empty()) {
+    const mesh::Solid solid = mesh::read_mesh(a.mesh);
+    mesh = {solid.vertices, solid.faces};
+  }
+  const scene::SceneMesh* mesh_ptr = a.mesh.empty() ? nullptr : &mesh;
+  // Mitsuba 3 reads a mesh from a file: <out>.ply beside the scene, named relative to it.
+  const std::string ply_path = a.out + ".ply";
+  const std::string text =
+      mitsuba ? scene::mitsuba3_xml(m, a.o, mesh_ptr, std::filesystem::path(ply_path).filename().string())
+              : scene::pbrt_v4_scene(m, a.o, mesh_ptr);
+  OutputFiles written;  // the scene and its mesh, both or neither
+  if (mitsuba && mesh_ptr != nullptr) write_file_atomic(written.file(ply_path), scene::ply_binary(mesh, a.o));
+  write_file_atomic(written.file(a.out), text);
+  written.commit();
   nlohmann::json bands = nlohmann::json::array();
   for (const auto& b : m.bands)
     bands.push_back({{"centre_nm", b.centre_nm},
@@ -66,6 +81,8 @@ void run_export(ExportArgs& a, bool mitsuba) {
                               {"thickness_mm", std::isfinite(m.thickness_mm) ? nlohmann::json(m.thickness_mm)
                                                                              : nlohmann::json(nullptr)},
                               {"slab_thickness_mm", m.slab_thickness_mm()},
+                              {"mesh", a.mesh.empty() ? nlohmann::json(nullptr) : nlohmann::json(a.mesh)},
+                              {"mesh_triangles", mesh.triangles.size()},
                               {"scene_unit_mm", a.o.scene_unit_mm},
                               {"colour", a.colour},
                               {"lighting", a.lighting},
@@ -86,7 +103,10 @@ void add_export(CLI::App* parent, const std::string& name, const std::string& wh
       sub->add_option("--recipe", a.recipe, "Recipe (appfab.recipe): its mix (eq. 3.13); needs --pigments"));
   reads(sub->add_option("--pigments", a.pigments, "Pigment set (appfab.pigments) of --recipe"));
   sub->add_option("--eta", a.eta, "Relative index of a --recipe's sample (0 = the recipe's, else 1.41)");
-  writes(sub->add_option("--out", a.out, mitsuba ? "Scene file (.xml)" : "Scene file (.pbrt)")->required());
+  writes(sub->add_option("--out", a.out,
+                         mitsuba ? "Scene file (.xml; a --mesh goes to <out>.ply)" : "Scene file (.pbrt)")
+             ->required(),
+         mitsuba ? std::vector<std::string>{".ply"} : std::vector<std::string>{});
   sub->add_option("--scene-unit-mm", a.o.scene_unit_mm, "Millimetres per scene unit (1000: metres)")
       ->capture_default_str();
   sub->add_option("--colour", a.colour, "spectrum (the band centres) or rgb (at 610, 550, 465 nm)")
@@ -97,9 +117,8 @@ void add_export(CLI::App* parent, const std::string& name, const std::string& wh
       ->capture_default_str();
   sub->add_option("--slab-mm", a.o.slab_mm, "Side of the square slab, mm")->capture_default_str();
   sub->add_option("--view-mm", a.o.view_mm, "Side of the square the camera sees, mm")->capture_default_str();
-  reads(sub->add_option(
-      "--mesh", a.o.mesh,
-      mitsuba ? "An OBJ or PLY mesh (mm) instead of the slab" : "A PLY mesh (mm) instead of the slab"));
+  reads(sub->add_option("--mesh", a.mesh,
+                        "An STL or OBJ mesh (mm) instead of the slab (lens design's lens.stl)"));
   sub->add_option("--width", a.o.width_px, "Image width, pixels")->capture_default_str();
   sub->add_option("--height", a.o.height_px, "Image height, pixels")->capture_default_str();
   sub->add_option("--spp", a.o.samples_per_pixel, "Samples per pixel")->capture_default_str();

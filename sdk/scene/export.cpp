@@ -2,9 +2,9 @@
 #include "appfab/scene/export.h"
 
 #include <algorithm>
+#include <bit>
 #include <charconv>
 #include <cmath>
-#include <filesystem>
 #include <numbers>
 #include <sstream>
 
@@ -44,19 +44,21 @@ std::string comment_safe(std::string s) {
   return s;
 }
 
-std::string pbrt_string(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
-
-std::string mesh_kind(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  return ext.empty() ? ext : ext.substr(1);
+// The mesh in scene units, moved so that the top centre of its bounding box is at the origin.
+std::vector<std::array<double, 3>> placed(const SceneMesh& mesh, double scene_unit_mm) {
+  std::array<double, 3> lo = mesh.vertices_mm.front(), hi = lo;
+  for (const auto& v : mesh.vertices_mm)
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], v[k]);
+      hi[k] = std::max(hi[k], v[k]);
+    }
+  const std::array<double, 3> shift = {0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), hi[2]};
+  std::vector<std::array<double, 3>> out;
+  out.reserve(mesh.vertices_mm.size());
+  for (const auto& v : mesh.vertices_mm)
+    out.push_back({(v[0] - shift[0]) / scene_unit_mm, (v[1] - shift[1]) / scene_unit_mm,
+                   (v[2] - shift[2]) / scene_unit_mm});
+  return out;
 }
 
 struct Channels {
@@ -246,9 +248,14 @@ double interpolate_bands(const std::vector<double>& centres_nm, const std::vecto
   return (1 - t) * values[i - 1] + t * values[i];
 }
 
-std::string mitsuba3_xml(const SceneMaterial& m, const ExportOptions& o) {
+std::string mitsuba3_xml(const SceneMaterial& m, const ExportOptions& o, const SceneMesh* mesh,
+                         const std::string& mesh_file) {
   m.validate();
   o.validate();
+  if (mesh != nullptr) {
+    mesh->validate();
+    require(!mesh_file.empty(), "mitsuba3_xml: a mesh needs the name of its PLY file");
+  }
   const Channels c = channels(m);
   const Layout l = layout(m, o);
   // The written samples: per band, or at the RGB wavelengths; albedo from the sampled coefficients.
@@ -290,18 +297,13 @@ std::string mitsuba3_xml(const SceneMaterial& m, const ExportOptions& o) {
     << "    <float name=\"scale\" value=\"" << num(st_max * o.scene_unit_mm) << "\"/>\n"
     << "    <boolean name=\"sample_emitters\" value=\"false\"/>\n"
     << "    <phase type=\"hg\">\n      <float name=\"g\" value=\"0\"/>\n    </phase>\n  </medium>\n";
-  if (o.mesh.empty()) {
+  if (mesh == nullptr) {
     x << "  <shape type=\"cube\">\n    <transform name=\"to_world\">\n      <scale x=\"" << num(l.half_side)
       << "\" y=\"" << num(l.half_side) << "\" z=\"" << num(0.5 * l.thickness) << "\"/>\n      <translate z=\""
       << num(-0.5 * l.thickness) << "\"/>\n    </transform>\n";
   } else {
-    const std::string kind = mesh_kind(o.mesh);
-    if (kind != "obj" && kind != "ply")
-      throw Error(ErrorCode::kUnsupported,
-                  "mesh = '" + o.mesh + "': Mitsuba 3 reads OBJ and PLY meshes (not '" + kind + "')");
-    x << "  <shape type=\"" << kind << "\">\n    <string name=\"filename\" value=\"" << xml_escape(o.mesh)
-      << "\"/>\n    <transform name=\"to_world\">\n      <scale value=\"" << num(1.0 / o.scene_unit_mm)
-      << "\"/>\n    </transform>\n";
+    x << "  <shape type=\"ply\">\n    <string name=\"filename\" value=\"" << xml_escape(mesh_file) << "\"/>\n"
+      << "    <boolean name=\"face_normals\" value=\"true\"/>\n";
   }
   x << "    <bsdf type=\"dielectric\">\n      <float name=\"int_ior\" value=\"" << num(m.eta)
     << "\"/>\n      <float name=\"ext_ior\" value=\"1\"/>\n    </bsdf>\n"
@@ -310,9 +312,43 @@ std::string mitsuba3_xml(const SceneMaterial& m, const ExportOptions& o) {
   return x.str();
 }
 
-std::string pbrt_v4_scene(const SceneMaterial& m, const ExportOptions& o) {
+void SceneMesh::validate() const {
+  require(!vertices_mm.empty() && !triangles.empty(), "mesh: no triangles");
+  for (const auto& v : vertices_mm)
+    require(std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]),
+            "mesh: a vertex has a non-finite coordinate");
+  for (const auto& t : triangles)
+    for (std::uint32_t i : t)
+      require(i < vertices_mm.size(), "mesh.triangles", double(i), "vertex index out of range");
+}
+
+std::string ply_binary(const SceneMesh& mesh, const ExportOptions& o) {
+  mesh.validate();
+  o.validate();
+  std::ostringstream os;
+  os << "ply\nformat binary_little_endian 1.0\ncomment appfab scene export, 1 unit = " << num(o.scene_unit_mm)
+     << " mm\nelement vertex " << mesh.vertices_mm.size()
+     << "\nproperty float x\nproperty float y\nproperty float z\nelement face " << mesh.triangles.size()
+     << "\nproperty list uchar int vertex_indices\nend_header\n";
+  std::string out = os.str();
+  static_assert(std::endian::native == std::endian::little, "PLY written as the host's little-endian floats");
+  auto put = [&out](const auto& value) {
+    const char* b = reinterpret_cast<const char*>(&value);
+    out.append(b, sizeof value);
+  };
+  for (const auto& v : placed(mesh, o.scene_unit_mm))
+    for (int k = 0; k < 3; ++k) put(static_cast<float>(v[k]));
+  for (const auto& t : mesh.triangles) {
+    put(static_cast<unsigned char>(3));
+    for (std::uint32_t i : t) put(static_cast<std::int32_t>(i));
+  }
+  return out;
+}
+
+std::string pbrt_v4_scene(const SceneMaterial& m, const ExportOptions& o, const SceneMesh* mesh) {
   m.validate();
   o.validate();
+  if (mesh != nullptr) mesh->validate();
   const Channels c = channels(m);
   const Layout l = layout(m, o);
   const double u = o.scene_unit_mm;
@@ -340,22 +376,20 @@ std::string pbrt_v4_scene(const SceneMaterial& m, const ExportOptions& o) {
     << " \"float scale\" [ 1 ] \"float g\" [ 0 ]\n";
   p << "AttributeBegin\n  Material \"dielectric\" \"float eta\" [ " << num(m.eta) << " ]\n"
     << "  MediumInterface \"sample\" \"\"\n";
-  if (o.mesh.empty()) {
+  p << "  Shape \"trianglemesh\" \"point3 P\" [ ";
+  if (mesh == nullptr) {
     const double h = l.half_side, d = l.thickness;
     // The slab's 8 corners; 12 triangles wound counter-clockwise seen from outside (outward normals).
-    p << "  Shape \"trianglemesh\" \"point3 P\" [ ";
     const double xs[2] = {-h, h}, zs[2] = {-d, 0};
     for (int k = 0; k < 8; ++k)
       p << num(xs[k & 1]) << " " << num(xs[(k >> 1) & 1]) << " " << num(zs[(k >> 2) & 1]) << " ";
     p << "]\n    \"integer indices\" [ 4 5 7 4 7 6  0 2 3 0 3 1  0 1 5 0 5 4  2 6 7 2 7 3  0 4 6 0 6 2  1 3 "
          "7 1 7 5 ]\n";
   } else {
-    if (mesh_kind(o.mesh) != "ply")
-      throw Error(
-          ErrorCode::kUnsupported,
-          "mesh = '" + o.mesh + "': pbrt-v4 reads PLY meshes (plymesh), not '" + mesh_kind(o.mesh) + "'");
-    p << "  Scale " << num(1.0 / u) << " " << num(1.0 / u) << " " << num(1.0 / u) << "\n"
-      << "  Shape \"plymesh\" \"string filename\" [ " << pbrt_string(o.mesh) << " ]\n";
+    for (const auto& v : placed(*mesh, u)) p << num(v[0]) << " " << num(v[1]) << " " << num(v[2]) << " ";
+    p << "]\n    \"integer indices\" [";
+    for (const auto& t : mesh->triangles) p << " " << t[0] << " " << t[1] << " " << t[2];
+    p << " ]\n";
   }
   p << "AttributeEnd\n";
   return p.str();

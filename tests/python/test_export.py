@@ -234,7 +234,34 @@ def test_errors_name_the_option(files):
                            str(files["recipe"]), "--out", str(files["dir"] / "x.pbrt")], capture_output=True,
                           text=True)
     assert both.returncode == 2
-    stl = subprocess.run([APPFAB, "export", "pbrt-v4", "--measurement", str(files["measurement"]), "--mesh",
-                          "lens.stl", "--out", str(files["dir"] / "x.pbrt")], capture_output=True, text=True)
-    assert stl.returncode == 1 and "PLY" in stl.stderr
-    assert not (files["dir"] / "x.pbrt").exists()
+    (files["dir"] / "bad.stl").write_text("solid nothing\nendsolid\n")
+    stl = subprocess.run([APPFAB, "export", "mitsuba3", "--measurement", str(files["measurement"]), "--mesh",
+                          str(files["dir"] / "bad.stl"), "--out", str(files["dir"] / "x.xml")], capture_output=True,
+                         text=True)
+    assert stl.returncode == 1 and "bad.stl" in stl.stderr
+    assert not (files["dir"] / "x.xml").exists() and not (files["dir"] / "x.xml.ply").exists()
+
+
+def test_mesh_from_a_lens_design(files):
+    """A lens design's STL as the shape: Mitsuba 3 gets <out>.ply beside the scene, pbrt-v4 the triangles inline."""
+    d = files["dir"]
+    run("lens", "example", "--size", "32", "--out", str(d / "ex"))
+    run("lens", "design", "--source", str(d / "ex" / "circles.png"), "--target", str(d / "ex" / "panda.png"),
+        "--facets", "4", "--microfacets", "2", "--lens-mm", "10", "--base-mm", "2", "--max-thickness-mm", "5",
+        "--no-anneal", "--out", str(d / "lens"))
+    out = d / "lens.xml"
+    doc = run_json("export", "mitsuba3", "--measurement", str(files["measurement"]), "--mesh",
+                   str(d / "lens" / "lens.stl"), "--out", str(out))
+    root = ET.parse(out).getroot()
+    shape = root.find("shape")
+    assert shape.get("type") == "ply" and shape.find("string").get("value") == "lens.xml.ply"
+    ply = (d / "lens.xml.ply").read_bytes()
+    header = ply[:ply.index(b"end_header\n")].decode()
+    assert "format binary_little_endian 1.0" in header
+    assert "element face %d" % doc["mesh_triangles"] in header
+    pb = d / "lens.pbrt"
+    run("export", "pbrt-v4", "--measurement", str(files["measurement"]), "--mesh", str(d / "lens" / "lens.obj"),
+        "--out", str(pb))
+    shape = next(s for s in pbrt_statements(pb.read_text()) if s[0] == "Shape")
+    assert len(shape[2]["integer indices"]) == 3 * doc["mesh_triangles"]  # the OBJ has the STL's triangles
+    assert max(shape[2]["point3 P"][2::3]) == 0.0  # the top at z = 0, where the slab's top is

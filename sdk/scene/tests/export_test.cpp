@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include "appfab/core/error.h"
 
 namespace appfab::scene {
@@ -62,6 +64,23 @@ TEST(SceneExport, RgbSamplesTheBandsLinearlyInWavelength) {
   EXPECT_NE(pbrt.find("\"rgb sigma_s\" [ 8 6.5 4.375 ]"), std::string::npos) << pbrt;
 }
 
+TEST(SceneExport, AMeshIsPlacedWhereTheSlabIs) {
+  // One triangle 10 mm above the floor, centred at (5, 5): moved to the origin, top at z = 0.
+  const SceneMesh mesh{{{0, 0, 10}, {10, 0, 10}, {0, 10, 8}}, {{0, 1, 2}}};
+  ExportOptions o;
+  const std::string pbrt = pbrt_v4_scene(two_band(), o, &mesh);
+  EXPECT_NE(pbrt.find("\"point3 P\" [ -5 -5 0 5 -5 0 -5 5 -2 ]"), std::string::npos) << pbrt;
+  EXPECT_NE(pbrt.find("\"integer indices\" [ 0 1 2 ]"), std::string::npos);
+  const std::string xml = mitsuba3_xml(two_band(), o, &mesh, "scene.xml.ply");
+  EXPECT_NE(xml.find("<string name=\"filename\" value=\"scene.xml.ply\"/>"), std::string::npos);
+  const std::string ply = ply_binary(mesh, o);
+  const std::size_t body = ply.find("end_header\n") + 11;
+  ASSERT_EQ(ply.size(), body + 3 * 3 * sizeof(float) + 1 + 3 * sizeof(std::int32_t));
+  float x0 = 0;
+  std::memcpy(&x0, ply.data() + body, sizeof x0);
+  EXPECT_EQ(x0, -5.0f);
+}
+
 TEST(SceneExport, SemiInfiniteIsAThousandMeanFreePaths) {
   SceneMaterial m = two_band();
   m.thickness_mm = std::numeric_limits<double>::infinity();
@@ -85,9 +104,8 @@ TEST(SceneExport, ErrorsNameTheField) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("bands[1].sigma_a_per_mm"), std::string::npos);
   }
-  ExportOptions stl;
-  stl.mesh = "lens.stl";
-  EXPECT_THROW((void)pbrt_v4_scene(two_band(), stl), Error);
+  SceneMesh bad{{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 1, 3}}};
+  EXPECT_THROW((void)pbrt_v4_scene(two_band(), ExportOptions{}, &bad), Error);
   EXPECT_THROW((void)parse_colour("cmyk"), Error);
   EXPECT_THROW((void)parse_lighting("sun"), Error);
 }

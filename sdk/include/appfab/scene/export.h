@@ -20,18 +20,23 @@
 //   incidence over the whole slab, the LED illumination of eq. 3.6; beam: a spot of
 //   beam_radius_mm at normal incidence, the §3.4 contact fibre of the profile), slab_mm (> 0, the side
 //   of the square slab), view_mm (> 0, the side of the square the camera looks at, straight down),
-//   mesh (optional: an OBJ or PLY file used instead of the slab, its path written as given),
 //   width_px/height_px in [1, 16384], samples_per_pixel in [1, 2^20], max_depth in [1, 2^20].
 //   validate() throws Error(kInvalidArgument) naming the field. The writers return the scene text
 //   (mitsuba3_xml: a <scene version="3.0.0"> document; pbrt_v4_scene: a pbrt-v4 scene file);
-//   Error(kInvalidArgument) naming the band and field for a material out of range, Error(kUnsupported)
-//   for a mesh of another type than the renderer reads.
+//   Error(kInvalidArgument) naming the band and field for a material out of range.
+//   A SceneMesh (vertices in mm, triangles wound counter-clockwise seen from outside, indices in
+//   range; validate()) replaces the slab: it is placed with the top centre of its bounding box at the
+//   origin, where the slab's top face is, so the camera and lights see it as they see the slab.
+//   Mitsuba 3 reads meshes from files: mitsuba3_xml references `mesh_file` (written beside the scene
+//   by the caller with ply_binary: binary little-endian PLY, float32 vertices in scene units, the
+//   placement applied); pbrt-v4 gets the mesh inline ("trianglemesh").
 //   Mitsuba 3 rejects RGB components above 1 for sigma_t, so sigma_t is written normalised
 //   (sigma_t / max sigma_t) with scale = max sigma_t * scene_unit_mm, in both colour modes; albedo is
 //   sigma_s / sigma_t. pbrt-v4 takes sigma_a, sigma_s directly (per scene unit) with scale 1.
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <limits>
 #include <string>
 #include <vector>
@@ -79,7 +84,6 @@ struct ExportOptions {
   double beam_radius_mm = 0.5;  // §3.4: the 1 mm contact fibre
   double slab_mm = 100.0;
   double view_mm = 40.0;
-  std::string mesh;
   int width_px = 256, height_px = 256;
   int samples_per_pixel = 256;
   int max_depth = 1024;
@@ -93,7 +97,16 @@ ExportOptions::Lighting parse_lighting(const std::string& name);  // "reflectanc
 double interpolate_bands(const std::vector<double>& centres_nm, const std::vector<double>& values,
                          double lambda_nm);
 
-std::string mitsuba3_xml(const SceneMaterial& material, const ExportOptions& options);
-std::string pbrt_v4_scene(const SceneMaterial& material, const ExportOptions& options);
+struct SceneMesh {
+  std::vector<std::array<double, 3>> vertices_mm;
+  std::vector<std::array<std::uint32_t, 3>> triangles;
+  void validate() const;
+};
+
+std::string mitsuba3_xml(const SceneMaterial& material, const ExportOptions& options,
+                         const SceneMesh* mesh = nullptr, const std::string& mesh_file = "");
+std::string ply_binary(const SceneMesh& mesh, const ExportOptions& options);
+std::string pbrt_v4_scene(const SceneMaterial& material, const ExportOptions& options,
+                          const SceneMesh* mesh = nullptr);
 
 }  // namespace appfab::scene
