@@ -85,6 +85,17 @@ std::vector<double> sampled(const Channels& c, const std::vector<double>& v, Exp
   return out;
 }
 
+// A band spectrum with its end values repeated at kSpectrumMinNm and kSpectrumMaxNm.
+std::pair<std::vector<double>, std::vector<double>> extended(const std::vector<double>& centres_nm,
+                                                             const std::vector<double>& v) {
+  std::vector<double> wl, val;
+  if (centres_nm.front() > kSpectrumMinNm) wl.push_back(kSpectrumMinNm), val.push_back(v.front());
+  wl.insert(wl.end(), centres_nm.begin(), centres_nm.end());
+  val.insert(val.end(), v.begin(), v.end());
+  if (centres_nm.back() < kSpectrumMaxNm) wl.push_back(kSpectrumMaxNm), val.push_back(v.back());
+  return {wl, val};
+}
+
 // One Mitsuba 3 spectrally varying parameter: <spectrum> through the band centres or <rgb>.
 std::string mitsuba_value(const std::vector<double>& centres_nm, const std::vector<double>& v,
                           ExportOptions::Colour colour, const std::string& name) {
@@ -94,8 +105,8 @@ std::string mitsuba_value(const std::vector<double>& centres_nm, const std::vect
   } else {
     std::ostringstream os;
     os << "<spectrum name=\"" << name << "\" value=\"";
-    for (std::size_t i = 0; i < v.size(); ++i)
-      os << (i ? ", " : "") << num(centres_nm[i]) << ":" << num(v[i]);
+    const auto [wl, val] = extended(centres_nm, v);
+    for (std::size_t i = 0; i < val.size(); ++i) os << (i ? ", " : "") << num(wl[i]) << ":" << num(val[i]);
     os << "\"/>";
     out = os.str();
   }
@@ -109,8 +120,9 @@ std::string pbrt_value(const Channels& c, const std::vector<double>& v, ExportOp
   if (colour == ExportOptions::Colour::kRgb) {
     os << "\"rgb " << name << "\" [ " << num(s[0]) << " " << num(s[1]) << " " << num(s[2]) << " ]";
   } else {
+    const auto [wl, val] = extended(c.centres_nm, s);
     os << "\"spectrum " << name << "\" [";
-    for (std::size_t i = 0; i < s.size(); ++i) os << " " << num(c.centres_nm[i]) << " " << num(s[i]);
+    for (std::size_t i = 0; i < val.size(); ++i) os << " " << num(wl[i]) << " " << num(val[i]);
     os << " ]";
   }
   return os.str();
@@ -149,7 +161,7 @@ std::string header_lines(const SceneMaterial& m, const ExportOptions& o, const s
   os << prefix << "colour: "
      << (o.colour == ExportOptions::Colour::kRgb
              ? "RGB, band values interpolated linearly in wavelength at 610, 550, 465 nm"
-             : "spectrum, piecewise linear through the band centres")
+             : "spectrum, piecewise linear through the band centres, end values held to 360 and 830 nm")
      << "\n";
   os << prefix << "light: "
      << (o.lighting == ExportOptions::Lighting::kBeam

@@ -77,7 +77,9 @@ def mitsuba_medium(path):
     assert float(shape.find("transform/translate").get("z")) == -half_z  # top face at z = 0
     assert root.find("integrator").get("type") == "volpath"
     assert root.find("emitter").get("type") == "directional"
-    bands = [(wl[i], albedo[i], st[i] * scale / unit_mm) for i in range(len(wl))]
+    # The end bands' values are repeated at 360 and 830 nm (docs/export.md).
+    assert wl[0] == 360 and wl[-1] == 830 and albedo[0] == albedo[1] and st[-1] == st[-2]
+    bands = [(wl[i], albedo[i], st[i] * scale / unit_mm) for i in range(1, len(wl) - 1)]
     return bands, eta, 2 * half_z * unit_mm
 
 
@@ -149,8 +151,9 @@ def pbrt_medium(path):
     assert shape[1] == ["trianglemesh"]
     z = shape[2]["point3 P"][2::3]
     assert len(shape[2]["integer indices"]) == 36
+    assert sa[0] == 360 and sa[-2] == 830 and sa[1] == sa[3] and ss[-1] == ss[-3]
     bands = []
-    for i in range(0, len(sa), 2):
+    for i in range(2, len(sa) - 2, 2):
         assert sa[i] == ss[i]
         st = (sa[i + 1] + ss[i + 1]) / unit_mm
         bands.append((sa[i], ss[i + 1] / (sa[i + 1] + ss[i + 1]), st))

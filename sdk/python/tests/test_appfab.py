@@ -6,6 +6,7 @@ Environment (set by CTest): PYTHONPATH=<build>/python, APPFAB=<build>/bin/appfab
 import json
 import os
 import subprocess
+import sys
 import threading
 import time
 
@@ -253,3 +254,15 @@ def test_lens_design_and_cam_plan_equal_cli(work):
     assert got["toolpoints"] == summary["toolpoints"]
     assert got["estimated_minutes"] == pytest.approx(summary["estimated_minutes"], rel=1e-12)
     assert (work / "py.rml").read_bytes() == (work / "cli.rml").read_bytes()
+
+
+# ---- the example script -------------------------------------------------------------------------
+
+def test_docs_example_runs(work):
+    example = os.path.join(os.path.dirname(__file__), "..", "..", "..", "docs", "python_example.py")
+    out = subprocess.run([sys.executable, example, str(work / "M.json")], check=True, capture_output=True,
+                         text=True).stdout
+    fit = cli_json("fit", "material", "--measurement", str(work / "M.json"))
+    for b in fit["bands"]:
+        assert "%.6f" % b["albedo"] in out
+    assert "colour under D65" in out

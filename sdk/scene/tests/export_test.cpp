@@ -43,8 +43,12 @@ TEST(SceneExport, MitsubaNormalisesSigmaTAndStatesTheScale) {
   ExportOptions o;
   o.scene_unit_mm = 10;  // 1 scene unit = 1 cm
   const std::string xml = mitsuba3_xml(two_band(), o);
-  EXPECT_NE(xml.find("<spectrum name=\"sigma_t\" value=\"450:0.5, 650:1\"/>"), std::string::npos) << xml;
-  EXPECT_NE(xml.find("<spectrum name=\"albedo\" value=\"450:0.8, 650:0.9\"/>"), std::string::npos) << xml;
+  EXPECT_NE(xml.find("<spectrum name=\"sigma_t\" value=\"360:0.5, 450:0.5, 650:1, 830:1\"/>"),
+            std::string::npos)
+      << xml;
+  EXPECT_NE(xml.find("<spectrum name=\"albedo\" value=\"360:0.8, 450:0.8, 650:0.9, 830:0.9\"/>"),
+            std::string::npos)
+      << xml;
   EXPECT_NE(xml.find("<float name=\"scale\" value=\"100\"/>"), std::string::npos);  // 10 /mm * 10 mm
   EXPECT_NE(xml.find("<float name=\"int_ior\" value=\"1.41\"/>"), std::string::npos);
   EXPECT_NE(xml.find("<scale x=\"5\" y=\"5\" z=\"0.25\"/>"), std::string::npos);  // 100 mm, 5 mm in cm

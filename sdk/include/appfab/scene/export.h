@@ -49,9 +49,13 @@
 namespace appfab::scene {
 
 // A semi-infinite sample is written as a slab this many mean free paths thick at its smallest sigma_t:
-// 1000 reduced mean free paths are over 100 diffusion lengths for albedos up to 0.9999, where the
-// escape through the bottom is below e^-100.
+// sigma_tr d = 1000 sqrt(3 (1 - alpha)) diffusion lengths: 173 at albedo 0.99, 17 at 0.9999, and the
+// diffuse light reaching the bottom falls as e^(-sigma_tr d) (below 4e-8 at 0.9999).
 inline constexpr double kSemiInfiniteOpticalThickness = 1000.0;
+// Spectra are written from kSpectrumMinNm to kSpectrumMaxNm (CIE 1931's 360-830 nm): the end bands'
+// values are repeated at these ends, so every renderer holds them constant outside the bands
+// instead of applying its own rule (zero, or clamping).
+inline constexpr double kSpectrumMinNm = 360.0, kSpectrumMaxNm = 830.0;
 // The wavelengths sampled for RGB: near the dominant wavelengths of the sRGB primaries.
 inline constexpr std::array<double, 3> kRgbWavelengthsNm = {610.0, 550.0, 465.0};
 
