@@ -182,6 +182,7 @@ def check_transport(bands, eta, thickness_mm, files):
         norm = table["escape_reflectance"] / table["rho"]  # 1 - 2 C1(1/eta)
         rho_mc = (mc["diffuse_reflectance"] - mc["unscattered_reflectance"]) / norm
         err = mc["diffuse_reflectance_stderr"] / norm
+        print("%g nm: rho_MC %.5f +- %.5f, measurement %.5f" % (wl, rho_mc, err, mb["rho"]))
         assert abs(rho_mc - mb["rho"]) < 4 * err + 3e-5, (wl, rho_mc, err, mb["rho"])
 
 

@@ -181,20 +181,16 @@ py::dict plan_py(py::object heightmap_mm, py::object pixel_mm, py::object lens, 
     throw Error(ErrorCode::kInvalidArgument, "cam.plan: format = '" + a.format + "': machine '" +
                                                  machine.name + "' takes only its profile's language");
   a.o.output_step_mm = cam::output_step_mm(lang);
+  const std::string out_path = out.is_none() ? std::string() : out.cast<std::string>();
   cam::Plan plan;
   {
     py::gil_scoped_release release;
     plan = cam::plan_toolpath(map, machine, a.o);
-    if (!out.is_none()) {
-      py::gil_scoped_acquire acquire;
-      const std::string path = out.cast<std::string>();
-      py::gil_scoped_release again;
-      cam::write_plan(plan, path, lang);
-    }
+    if (!out_path.empty()) cam::write_plan(plan, out_path, lang);
   }
   nlohmann::json doc = cam::summary_json(plan);
   doc["input"] = input;
-  if (!out.is_none()) doc["toolpath"] = out.cast<std::string>();
+  if (!out_path.empty()) doc["toolpath"] = out_path;
   return to_python(doc);
 }
 
