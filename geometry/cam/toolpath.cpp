@@ -48,6 +48,22 @@ std::string raster_name(Raster r) {
 
 double output_step_mm(Language language) { return language == Language::kRml1 ? 0.01 : 0.001; }
 
+Language output_language(const Machine& machine, const std::string& format, const std::string& option) {
+  Language lang = machine.language;
+  if (format == "rml")
+    lang = Language::kRml1;
+  else if (format == "gcode")
+    lang = Language::kGcode;
+  else if (!format.empty())
+    throw Error(ErrorCode::kInvalidArgument, option + " = '" + format + "': expected rml or gcode");
+  if (lang != machine.language)
+    throw Error(ErrorCode::kInvalidArgument, option + " = '" + format + "': machine '" + machine.name +
+                                                 "' takes " +
+                                                 (machine.language == Language::kRml1 ? "rml" : "gcode") +
+                                                 " only (its profile's 'language')");
+  return lang;
+}
+
 void PlanOptions::validate() const {
   tool.validate();
   require(stepover_mm > 0, "stepover_mm", stepover_mm, "must be > 0");

@@ -74,18 +74,7 @@ void run_plan(PlanArgs& a) {
   const auto s = parse_triple(a.stock, "--stock-mm");
   o.stock.x_mm = s[0], o.stock.y_mm = s[1], o.stock.z_mm = s[2];
   o.origin = cam::parse_origin(a.origin);
-  cam::Language lang = machine.language;
-  if (a.format == "rml")
-    lang = cam::Language::kRml1;
-  else if (a.format == "gcode")
-    lang = cam::Language::kGcode;
-  else if (!a.format.empty())
-    throw Error(ErrorCode::kInvalidArgument, "--format = '" + a.format + "': expected rml or gcode");
-  if (lang != machine.language)
-    throw Error(ErrorCode::kInvalidArgument,
-                "--format = '" + a.format + "': machine '" + machine.name + "' takes " +
-                    (machine.language == cam::Language::kRml1 ? "rml" : "gcode") +
-                    " only (its profile's 'language')");
+  const cam::Language lang = cam::output_language(machine, a.format, "--format");
   o.output_step_mm = cam::output_step_mm(lang);
   const cam::Plan plan = cam::plan_toolpath(surface.map, machine, o);
   cam::write_plan(plan, a.out, lang);

@@ -8,24 +8,12 @@
 
 #include "appfab/core/error.h"
 #include "appfab/io/atomic_file.h"
+#include "appfab/io/xml_text.h"
 
 namespace appfab {
 namespace {
 
 const char* kPalette[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#17becf"};
-
-std::string escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '&': out += "&amp;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
 
 std::string fmt(double v) {
   char buf[32];
@@ -103,13 +91,13 @@ std::string SvgPlot::to_svg(int width_px, int height_px) const {
      << "\" font-family=\"sans-serif\" font-size=\"12\">\n";
   os << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
   os << "<text x=\"" << width_px / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\">"
-     << escape(title_) << "</text>\n";
+     << xml_escape(title_) << "</text>\n";
   if (shade_) {
     const double a = std::clamp(px(tx(shade_->lo)), L, L + pw), b = std::clamp(px(tx(shade_->hi)), L, L + pw);
     os << "<rect x=\"" << a << "\" y=\"" << T << "\" width=\"" << std::max(0.0, b - a) << "\" height=\"" << ph
        << "\" fill=\"#ffe9a8\"/>\n";
     os << "<text x=\"" << (a + b) / 2 << "\" y=\"" << T + 14 << "\" text-anchor=\"middle\" fill=\"#806000\">"
-       << escape(shade_->label) << "</text>\n";
+       << xml_escape(shade_->label) << "</text>\n";
   }
   os << "<rect x=\"" << L << "\" y=\"" << T << "\" width=\"" << pw << "\" height=\"" << ph
      << "\" fill=\"none\" stroke=\"black\"/>\n";
@@ -124,9 +112,9 @@ std::string SvgPlot::to_svg(int width_px, int height_px) const {
        << fmt(log_y_ ? std::pow(10, t) : t) << "</text>\n";
   }
   os << "<text x=\"" << L + pw / 2 << "\" y=\"" << height_px - 15 << "\" text-anchor=\"middle\">"
-     << escape(x_label_) << "</text>\n";
+     << xml_escape(x_label_) << "</text>\n";
   os << "<text transform=\"translate(18," << T + ph / 2 << ") rotate(-90)\" text-anchor=\"middle\">"
-     << escape(y_label_) << "</text>\n";
+     << xml_escape(y_label_) << "</text>\n";
   os << "<clipPath id=\"plotarea\"><rect x=\"" << L << "\" y=\"" << T << "\" width=\"" << pw << "\" height=\""
      << ph << "\"/></clipPath>\n<g clip-path=\"url(#plotarea)\">\n";
   int k = 0;
@@ -160,7 +148,7 @@ std::string SvgPlot::to_svg(int width_px, int height_px) const {
     const double y = T + 16 + 16 * k;
     os << "<line x1=\"" << L + pw - 150 << "\" x2=\"" << L + pw - 130 << "\" y1=\"" << y + 16 << "\" y2=\""
        << y + 16 << "\" stroke=\"" << color << "\" stroke-width=\"3\"/><text x=\"" << L + pw - 125
-       << "\" y=\"" << y + 20 << "\">" << escape(s.label) << "</text>\n";
+       << "\" y=\"" << y + 20 << "\">" << xml_escape(s.label) << "</text>\n";
     ++k;
   }
   os << "</svg>\n";

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "appfab/core/error.h"
+#include "appfab/io/xml_text.h"
 
 namespace appfab::scene {
 namespace {
@@ -18,21 +19,6 @@ std::string num(double v) {
   char buf[64];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
   return std::string(buf, r.ptr);
-}
-
-std::string xml_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
-      default: out += c;
-    }
-  }
-  return out;
 }
 
 // Text inside an XML comment or after a pbrt '#': no "--", no line breaks.

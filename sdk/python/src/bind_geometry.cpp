@@ -170,16 +170,7 @@ py::dict plan_py(py::object heightmap_mm, py::object pixel_mm, py::object lens, 
   }
   if (!a.raster.empty()) a.o.raster = cam::parse_raster(a.raster);
   if (!a.origin.empty()) a.o.origin = cam::parse_origin(a.origin);
-  cam::Language lang = machine.language;
-  if (a.format == "rml")
-    lang = cam::Language::kRml1;
-  else if (a.format == "gcode")
-    lang = cam::Language::kGcode;
-  else if (!a.format.empty())
-    throw Error(ErrorCode::kInvalidArgument, "cam.plan: format = '" + a.format + "': expected rml or gcode");
-  if (lang != machine.language)
-    throw Error(ErrorCode::kInvalidArgument, "cam.plan: format = '" + a.format + "': machine '" +
-                                                 machine.name + "' takes only its profile's language");
+  const cam::Language lang = cam::output_language(machine, a.format, "cam.plan: format");
   a.o.output_step_mm = cam::output_step_mm(lang);
   const std::string out_path = out.is_none() ? std::string() : out.cast<std::string>();
   cam::Plan plan;

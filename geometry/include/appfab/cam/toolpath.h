@@ -80,6 +80,9 @@ inline constexpr const char* kDefaultFinishingTool = "vbit:30:0.1";
 // The coordinate step of a toolpath language as post.h writes it (PlanOptions::output_step_mm):
 // RML-1 0.01 mm (integer coordinates in 1/100 mm), G-code 0.001 mm (3 decimals).
 double output_step_mm(Language language);
+// The language a plan is written in: the machine's, or `format` ("rml", "gcode"; "" = the machine's).
+// Error(kInvalidArgument) naming `option` for another name, or a language the machine does not take.
+Language output_language(const Machine& machine, const std::string& format, const std::string& option);
 
 struct Stock {
   double x_mm = 0, y_mm = 0, z_mm = 0;
