@@ -16,12 +16,21 @@ if(EXISTS ${PYTHON_EXECUTABLE})
     endif()
   endif()
 endif()
+# Not with the sanitizers: an ASan-instrumented extension cannot be loaded into an uninstrumented
+# python3 ("ASan runtime does not come first"); the release build tests the bindings.
+set(_appfab_python_default ${_appfab_python_found})
+if(APPFAB_SANITIZE)
+  set(_appfab_python_default OFF)
+endif()
 option(APPFAB_PYTHON "Build the Python bindings (sdk/python; needs pybind11-dev, python3-numpy)"
-       ${_appfab_python_found})
+       ${_appfab_python_default})
 if(APPFAB_PYTHON)
   if(NOT _appfab_python_found)
     message(FATAL_ERROR "appfab: APPFAB_PYTHON=ON needs pybind11 and numpy for ${PYTHON_EXECUTABLE}. "
                         "Install the Debian packages 'pybind11-dev' 'python3-dev' 'python3-numpy'.")
   endif()
   add_subdirectory(sdk/python)
+  message(STATUS "appfab: Python bindings ON (${PYTHON_EXECUTABLE}; package in ${CMAKE_BINARY_DIR}/python)")
+else()
+  message(STATUS "appfab: Python bindings OFF")
 endif()

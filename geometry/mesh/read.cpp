@@ -2,8 +2,8 @@
 #include "appfab/mesh/read.h"
 
 #include <CGAL/IO/OBJ.h>
-#include <CGAL/Simple_cartesian.h>
 #include <CGAL/IO/STL.h>
+#include <CGAL/Simple_cartesian.h>
 
 #include <algorithm>
 #include <array>
