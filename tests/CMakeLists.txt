@@ -96,5 +96,6 @@ add_dependencies(perceptual_cli_tests appfab)
 # appfab export mitsuba3|pbrt-v4 (docs/export.md): the scene files parsed (xml.etree, a pbrt-v4
 # tokenizer) and their medium re-traced by the project's Monte Carlo (python3-pytest).
 add_test(NAME export_scene_cli
-         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_export.py)
+         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider --basetemp=${CMAKE_BINARY_DIR}/pytest_export_scene_cli
+                 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_export.py)
 set_tests_properties(export_scene_cli PROPERTIES TIMEOUT 300 LABELS python ENVIRONMENT "APPFAB=$<TARGET_FILE:appfab>")

@@ -29,7 +29,8 @@ install(FILES ${APPFAB_PYTHON_FILES} DESTINATION ${APPFAB_PYTHON_INSTALL_DIR}/ap
 # pytest under CTest (python3-pytest), PYTHONPATH to the build tree's package.
 if(APPFAB_BUILD_TESTS)
   add_test(NAME python_bindings
-           COMMAND ${APPFAB_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+           COMMAND ${APPFAB_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider --basetemp=${CMAKE_BINARY_DIR}/pytest_python_bindings
+                   ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   set_tests_properties(python_bindings PROPERTIES TIMEOUT 300 LABELS python
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;APPFAB=$<TARGET_FILE:appfab>;APPFAB_TEST_DATA_DIR=${APPFAB_DATA_DIR}")
 endif()
