@@ -1,5 +1,5 @@
 # Fuzz targets for the host readers (fuzz_readers.cpp): measurement/database, calibration, program,
-# lens.json, machine profile, the verifier's G-code/RML-1 parsers, and spectrum CSV tables. Each is one executable,
+# lens.json, machine profile, the verifier's G-code/RML-1 parsers, spectrum CSV tables and STL/OBJ meshes. Each is one executable,
 # bin/fuzz_<name>, and a bounded CTest run over the corpus shipped in corpus/<name>/ (new inputs go to
 # the build tree's fuzz_corpus/<name>/).
 #   GCC with clang's libFuzzer runtime installed (Debian libclang-rt-14-dev): libFuzzer, with the
@@ -28,12 +28,13 @@ set(_targets
     "lens|LENS|appfab::lens|geometry/lens/design.cpp"
     "machine|MACHINE|appfab::cam|geometry/cam/machine.cpp"
     "toolpath|TOOLPATH|appfab::cam|geometry/cam/parse_toolpath.cpp"
-    "spectrum|SPECTRUM|appfab::color|sdk/color/spectrum.cpp")
+    "spectrum|SPECTRUM|appfab::color|sdk/color/spectrum.cpp"
+    "mesh|MESH|appfab::mesh|geometry/mesh/read.cpp")
 add_test(NAME fuzz_readers_corpus_dir COMMAND ${CMAKE_COMMAND} -E make_directory
          ${CMAKE_BINARY_DIR}/fuzz_corpus/measurement ${CMAKE_BINARY_DIR}/fuzz_corpus/calibration
          ${CMAKE_BINARY_DIR}/fuzz_corpus/program ${CMAKE_BINARY_DIR}/fuzz_corpus/lens
          ${CMAKE_BINARY_DIR}/fuzz_corpus/machine ${CMAKE_BINARY_DIR}/fuzz_corpus/toolpath
-         ${CMAKE_BINARY_DIR}/fuzz_corpus/spectrum)
+         ${CMAKE_BINARY_DIR}/fuzz_corpus/spectrum ${CMAKE_BINARY_DIR}/fuzz_corpus/mesh)
 set_tests_properties(fuzz_readers_corpus_dir PROPERTIES FIXTURES_SETUP fuzz_readers_corpus)
 foreach(entry IN LISTS _targets)
   string(REPLACE "|" ";" f "${entry}")

@@ -38,6 +38,8 @@
 #include "appfab/cam/verify.h"
 #elif defined(APPFAB_FUZZ_SPECTRUM)
 #include "appfab/color/spectrum.h"
+#elif defined(APPFAB_FUZZ_MESH)
+#include "appfab/mesh/read.h"
 #else
 #error "define one APPFAB_FUZZ_<NAME>"
 #endif
@@ -102,6 +104,18 @@ void run_reader(const std::string& path, const uint8_t* data, size_t size) {
 #elif defined(APPFAB_FUZZ_SPECTRUM)
   (void)data, (void)size;
   (void)appfab::color::read_spectrum_table(path);
+#elif defined(APPFAB_FUZZ_MESH)
+  // read_mesh picks the format by the extension: the input as an STL and as an OBJ.
+  for (const char* ext : {".stl", ".obj"}) {
+    const std::string named = path + ext;
+    FILE* f = std::fopen(named.c_str(), "wb");
+    if (!f || std::fwrite(data, 1, size, f) != size || std::fclose(f) != 0) std::abort();
+    try {
+      (void)appfab::mesh::read_mesh(named);
+    } catch (const appfab::Error&) {
+    }
+    ::unlink(named.c_str());
+  }
 #endif
 }
 
