@@ -30,14 +30,35 @@ using FilePtr = std::unique_ptr<FILE, FileCloser>;
 }
 void png_warning_fn(png_structp, png_const_charp) {}
 
-// Writes rows of 8- or 16-bit samples (big-endian as PNG wants) for a gray/RGB image.
-void write_rows(const std::string& path, int width, int height, int channels, int bits,
-                const std::vector<png_byte>& bytes, int zlib_level = -1) {
+void check_rows(const std::string& what, int width, int height, int channels) {
   if (width <= 0 || height <= 0)
-    throw Error(ErrorCode::kInvalidArgument, "cannot write empty image to '" + path + "'");
+    throw Error(ErrorCode::kInvalidArgument, "cannot write empty image to " + what);
   if (channels != 1 && channels != 3)
     throw Error(ErrorCode::kInvalidArgument,
-                "PNG '" + path + "': channels = " + std::to_string(channels) + ", must be 1 or 3");
+                "PNG " + what + ": channels = " + std::to_string(channels) + ", must be 1 or 3");
+}
+
+// Header and rows of 8- or 16-bit samples (big-endian as PNG wants) of a gray/RGB image, to
+// whatever output `png` has been given (a file or a memory sink).
+void emit_rows(png_structp png, png_infop info, int width, int height, int channels, int bits,
+               const std::vector<png_byte>& bytes, int zlib_level) {
+  png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height), bits,
+               channels == 1 ? PNG_COLOR_TYPE_GRAY : PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  if (zlib_level >= 0) {
+    png_set_compression_level(png, zlib_level);
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
+  }
+  png_write_info(png, info);
+  const std::size_t stride = static_cast<std::size_t>(width) * channels * (bits / 8);
+  for (int y = 0; y < height; ++y) png_write_row(png, bytes.data() + y * stride);
+  png_write_end(png, info);
+}
+
+// Writes rows of 8- or 16-bit samples for a gray/RGB image to `path`.
+void write_rows(const std::string& path, int width, int height, int channels, int bits,
+                const std::vector<png_byte>& bytes, int zlib_level = -1) {
+  check_rows("'" + path + "'", width, height, channels);
   const std::string tmp = temporary_path_for(path);
   FilePtr f(std::fopen(tmp.c_str(), "wb"));
   if (!f) throw Error(ErrorCode::kIo, "cannot write '" + path + "': " + std::strerror(errno));
@@ -59,17 +80,7 @@ void write_rows(const std::string& path, int width, int height, int channels, in
                     (sys != 0 ? std::string(" (") + std::strerror(sys) + ")" : std::string()));
   }
   png_init_io(png, f.get());
-  png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height), bits,
-               channels == 1 ? PNG_COLOR_TYPE_GRAY : PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
-               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  if (zlib_level >= 0) {
-    png_set_compression_level(png, zlib_level);
-    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
-  }
-  png_write_info(png, info);
-  const std::size_t stride = static_cast<std::size_t>(width) * channels * (bits / 8);
-  for (int y = 0; y < height; ++y) png_write_row(png, bytes.data() + y * stride);
-  png_write_end(png, info);
+  emit_rows(png, info, width, height, channels, bits, bytes, zlib_level);
   png_destroy_write_struct(&png, &info);
   if (std::fflush(f.get()) != 0) {
     f.reset();
@@ -78,6 +89,31 @@ void write_rows(const std::string& path, int width, int height, int channels, in
   }
   f.reset();
   commit_temporary(tmp, path);
+}
+
+void append_to_string(png_structp png, png_bytep data, png_size_t length) {
+  static_cast<std::string*>(png_get_io_ptr(png))->append(reinterpret_cast<const char*>(data), length);
+}
+void flush_nothing(png_structp) {}
+
+// The samples of a float image (clamped to [0, 1], non-finite as 0) as 8- or 16-bit PNG bytes.
+std::vector<png_byte> quantise(const ImageF& image, int bits) {
+  if (bits != 8 && bits != 16)
+    throw Error(ErrorCode::kInvalidArgument, "PNG bits = " + std::to_string(bits) + ": must be 8 or 16");
+  const std::size_t n = image.data.size();
+  std::vector<png_byte> bytes(n * (bits / 8));
+  for (std::size_t i = 0; i < n; ++i) {
+    float v = image.data[i];
+    v = std::isfinite(v) ? std::clamp(v, 0.0f, 1.0f) : 0.0f;
+    if (bits == 8) {
+      bytes[i] = static_cast<png_byte>(std::lround(v * 255.0f));
+    } else {
+      const auto s = static_cast<std::uint16_t>(std::lround(v * 65535.0f));
+      bytes[2 * i] = static_cast<png_byte>(s >> 8);
+      bytes[2 * i + 1] = static_cast<png_byte>(s & 0xff);
+    }
+  }
+  return bytes;
 }
 
 }  // namespace
@@ -155,22 +191,31 @@ ImageF read_png(const std::string& path) {
 }
 
 void write_png(const std::string& path, const ImageF& image, int bits) {
-  if (bits != 8 && bits != 16)
-    throw Error(ErrorCode::kInvalidArgument, "PNG bits = " + std::to_string(bits) + ": must be 8 or 16");
-  const std::size_t n = image.data.size();
-  std::vector<png_byte> bytes(n * (bits / 8));
-  for (std::size_t i = 0; i < n; ++i) {
-    float v = image.data[i];
-    v = std::isfinite(v) ? std::clamp(v, 0.0f, 1.0f) : 0.0f;
-    if (bits == 8) {
-      bytes[i] = static_cast<png_byte>(std::lround(v * 255.0f));
-    } else {
-      const auto s = static_cast<std::uint16_t>(std::lround(v * 65535.0f));
-      bytes[2 * i] = static_cast<png_byte>(s >> 8);
-      bytes[2 * i + 1] = static_cast<png_byte>(s & 0xff);
-    }
+  write_rows(path, image.width, image.height, image.channels, bits, quantise(image, bits));
+}
+
+std::string encode_png(const ImageF& image, int bits, int zlib_level) {
+  if (zlib_level < -1 || zlib_level > 9)
+    throw Error(ErrorCode::kInvalidArgument,
+                "PNG zlib_level = " + std::to_string(zlib_level) + ", must be -1..9");
+  check_rows("(in memory)", image.width, image.height, image.channels);
+  const std::vector<png_byte> bytes = quantise(image, bits);
+  std::string out;
+  char err[256] = {0};
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, err, png_error_fn, png_warning_fn);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  if (!png || !info) {
+    png_destroy_write_struct(&png, &info);
+    throw Error(ErrorCode::kInternal, "libpng: out of memory");
   }
-  write_rows(path, image.width, image.height, image.channels, bits, bytes);
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    throw Error(ErrorCode::kInternal, std::string("libpng: cannot encode the image: ") + err);
+  }
+  png_set_write_fn(png, &out, append_to_string, flush_nothing);
+  emit_rows(png, info, image.width, image.height, image.channels, bits, bytes, zlib_level);
+  png_destroy_write_struct(&png, &info);
+  return out;
 }
 
 void write_png16(const std::string& path, const Image16& image, int zlib_level) {

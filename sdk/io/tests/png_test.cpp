@@ -49,6 +49,33 @@ TEST(Png, RoundTrip8BitRgbAndClamps) {
   std::remove(path.c_str());
 }
 
+TEST(Png, EncodedInMemoryIsTheFileWritePngWrites) {
+  ImageF img(19, 7, 3);
+  for (std::size_t i = 0; i < img.data.size(); ++i) img.data[i] = (i % 11) / 10.0f;
+  const std::string path = temp_name("appfab_png_mem_");
+  write_png(path, img);
+  std::ifstream in(path, std::ios::binary);
+  const std::string file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(encode_png(img), file);
+  std::remove(path.c_str());
+  EXPECT_THROW(encode_png(ImageF{}), Error);
+  EXPECT_THROW(encode_png(img, 12), Error);
+  EXPECT_THROW(encode_png(img, 8, 10), Error);
+  // A fast, unfiltered encoding decodes to the same samples.
+  const std::string fast = encode_png(img, 8, 1);
+  EXPECT_EQ(fast.substr(1, 3), "PNG");
+  const std::string fast_path = temp_name("appfab_png_mem_fast_");
+  {
+    std::ofstream out(fast_path, std::ios::binary);
+    out << fast;
+  }
+  const ImageF back = read_png(fast_path);
+  ASSERT_EQ(back.data.size(), img.data.size());
+  for (std::size_t i = 0; i < img.data.size(); ++i)
+    EXPECT_NEAR(back.data[i], img.data[i], 0.5 / 255.0 + 1e-7);
+  std::remove(fast_path.c_str());
+}
+
 TEST(Png, RejectsNonPngAndTruncatedFiles) {
   const std::string path = temp_name("appfab_notpng_");
   { std::ofstream(path) << "this is not a png"; }
