@@ -194,12 +194,13 @@ void write_png(const std::string& path, const ImageF& image, int bits) {
   write_rows(path, image.width, image.height, image.channels, bits, quantise(image, bits));
 }
 
-std::string encode_png(const ImageF& image, int bits, int zlib_level) {
+namespace {
+std::string encode_rows(int width, int height, int channels, int bits, const std::vector<png_byte>& bytes,
+                        int zlib_level) {
   if (zlib_level < -1 || zlib_level > 9)
     throw Error(ErrorCode::kInvalidArgument,
                 "PNG zlib_level = " + std::to_string(zlib_level) + ", must be -1..9");
-  check_rows("(in memory)", image.width, image.height, image.channels);
-  const std::vector<png_byte> bytes = quantise(image, bits);
+  check_rows("(in memory)", width, height, channels);
   std::string out;
   char err[256] = {0};
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, err, png_error_fn, png_warning_fn);
@@ -213,9 +214,23 @@ std::string encode_png(const ImageF& image, int bits, int zlib_level) {
     throw Error(ErrorCode::kInternal, std::string("libpng: cannot encode the image: ") + err);
   }
   png_set_write_fn(png, &out, append_to_string, flush_nothing);
-  emit_rows(png, info, image.width, image.height, image.channels, bits, bytes, zlib_level);
+  emit_rows(png, info, width, height, channels, bits, bytes, zlib_level);
   png_destroy_write_struct(&png, &info);
   return out;
+}
+}  // namespace
+
+std::string encode_png(const ImageF& image, int bits, int zlib_level) {
+  return encode_rows(image.width, image.height, image.channels, bits, quantise(image, bits), zlib_level);
+}
+
+std::string encode_png(const Image8& image, int zlib_level) {
+  if (image.data.size() != static_cast<std::size_t>(std::max(image.width, 0)) * std::max(image.height, 0) *
+                               std::max(image.channels, 0))
+    throw Error(ErrorCode::kInvalidArgument, "PNG (in memory): the image holds " +
+                                                 std::to_string(image.data.size()) +
+                                                 " samples, not width x height x channels");
+  return encode_rows(image.width, image.height, image.channels, 8, image.data, zlib_level);
 }
 
 void write_png16(const std::string& path, const Image16& image, int zlib_level) {

@@ -74,6 +74,16 @@ TEST(Png, EncodedInMemoryIsTheFileWritePngWrites) {
   for (std::size_t i = 0; i < img.data.size(); ++i)
     EXPECT_NEAR(back.data[i], img.data[i], 0.5 / 255.0 + 1e-7);
   std::remove(fast_path.c_str());
+  // 8-bit pixels are written unchanged: the same file as their float copy.
+  Image8 bytes(19, 7, 3);
+  ImageF as_float(19, 7, 3);
+  for (std::size_t i = 0; i < bytes.data.size(); ++i) {
+    bytes.data[i] = static_cast<std::uint8_t>((i * 37) % 256);
+    as_float.data[i] = bytes.data[i] / 255.0f;
+  }
+  EXPECT_EQ(encode_png(bytes), encode_png(as_float));
+  bytes.data.pop_back();
+  EXPECT_THROW(encode_png(bytes), Error);
 }
 
 TEST(Png, RejectsNonPngAndTruncatedFiles) {

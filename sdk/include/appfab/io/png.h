@@ -8,7 +8,8 @@
 //   written to "<path>.tmp" and renamed, so a crash never leaves a half-written PNG at `path`.
 //   encode_png: the same PNG as write_png (zlib_level as write_png16's) in memory, for a server
 //   that sends images rather than writing them (the editor's previews); Error(kInvalidArgument)
-//   for an empty image, a bad channel count, bits or zlib_level.
+//   for an empty image, a bad channel count, bits or zlib_level. The Image8 overload writes the
+//   samples unchanged (already sRGB-encoded pixels).
 //   Errors: Error(kIo) when the file cannot be opened or written, Error(kFormat) when it is not a
 //   valid PNG, Error(kInvalidArgument) for an empty image or a bad channel count.
 #pragma once
@@ -22,6 +23,7 @@ namespace appfab {
 ImageF read_png(const std::string& path);
 void write_png(const std::string& path, const ImageF& image, int bits = 8);
 std::string encode_png(const ImageF& image, int bits = 8, int zlib_level = -1);
+std::string encode_png(const Image8& image, int zlib_level = -1);  // 8-bit samples as they are
 // Direct 16-bit write of integer samples (height maps, raw frames). zlib_level -1 is libpng's
 // default; 0..9 sets the zlib level and turns row filtering off (1: fast, for camera frames that
 // are written as they arrive).
