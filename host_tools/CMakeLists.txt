@@ -1,1 +1,2 @@
+add_subdirectory(editor)  # the `appfab editor` web server (docs/editor.md), used by appfab/
 add_subdirectory(appfab)
