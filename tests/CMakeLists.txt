@@ -92,3 +92,6 @@ add_dependencies(color_cli_tests appfab)
 appfab_add_test(perceptual_cli_tests SOURCES perceptual/perceptual_cli_test.cpp
   LIBS appfab_test_support appfab::io nlohmann_json::nlohmann_json)
 add_dependencies(perceptual_cli_tests appfab)
+
+# The appearance editor's page in Chromium (tests/editor, node --test + playwright-core).
+add_subdirectory(editor)

@@ -48,3 +48,7 @@ target_link_libraries(appfab PRIVATE appfab::perceptual)
 
 # glog (Ceres' logger): main() keeps it quiet below FATAL; the fitters report failures as appfab::Error.
 target_link_libraries(appfab PRIVATE glog::glog)
+
+# editor (spec §3.7, docs/editor.md): the appearance editor's web page and its server.
+target_sources(appfab PRIVATE cmd_editor.cpp)
+target_link_libraries(appfab PRIVATE appfab::editor_server)

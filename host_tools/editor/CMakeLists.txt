@@ -18,12 +18,18 @@ add_custom_command(
   COMMENT "Embedding the editor's page (host_tools/editor/web)"
   VERBATIM)
 
-add_library(appfab_editor_server STATIC server.cpp embedded_files.cpp ${web_cpp})
+add_library(appfab_editor_server STATIC server.cpp session.cpp embedded_files.cpp ${web_cpp})
 add_library(appfab::editor_server ALIAS appfab_editor_server)
 target_include_directories(appfab_editor_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                                 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # cpp-httplib's Debian build is split (declarations in the header, code in libcpp-httplib.so): its
 # pkg-config Cflags (OpenSSL/zlib/Brotli support) must be used or the class layouts differ from the .so.
-target_link_libraries(appfab_editor_server PUBLIC appfab::core appfab::io nlohmann_json::nlohmann_json
+target_link_libraries(appfab_editor_server PUBLIC appfab::core appfab::io appfab::editor appfab::fit appfab::recipe nlohmann_json::nlohmann_json
                                            PRIVATE PkgConfig::CPPHTTPLIB Threads::Threads)
 appfab_target_defaults(appfab_editor_server)
+
+appfab_add_test(editor_server_tests SOURCES tests/server_test.cpp
+  LIBS appfab::editor_server appfab_test_support PkgConfig::CPPHTTPLIB)
+if(TARGET editor_server_tests)
+  target_compile_definitions(editor_server_tests PRIVATE APPFAB_EDITOR_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/web")
+endif()
