@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <mutex>
 #include <new>
 #include <optional>
@@ -86,6 +87,17 @@ std::optional<double> optional_number(const JsonField& body, const std::string& 
   return f->number();
 }
 
+// A Content-Length value; anything but digits counts as over every limit.
+std::uint64_t body_length(const std::string& text) {
+  std::uint64_t n = 0;
+  if (text.empty() || text.size() > 19) return UINT64_MAX;
+  for (const char c : text) {
+    if (c < '0' || c > '9') return UINT64_MAX;
+    n = n * 10 + static_cast<std::uint64_t>(c - '0');
+  }
+  return n;
+}
+
 const std::regex kPostRoutes("/api/(choose|step|undo|redo|recipe|export)");
 const std::regex kGetRoutes("/api/(state|image/[^/]+\\.png|download/[^/]+)");
 
@@ -157,6 +169,23 @@ void Server::Impl::add_routes() {
 
   http.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
     request_start = Clock::now();
+    // The body limit, before the body is read: a Content-Length over it is refused, and a body
+    // without one (chunked) too, since its size is known only once it has been read.
+    if (req.has_header("Transfer-Encoding") && !req.has_header("Content-Length")) {
+      res.set_header("Connection", "close");
+      reply_error(
+          res, 411,
+          "a request body needs a Content-Length (at most " + std::to_string(max_body_bytes) + " bytes)",
+          error_code_name(ErrorCode::kInvalidArgument));
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    if (req.has_header("Content-Length") &&
+        body_length(req.get_header_value("Content-Length")) > max_body_bytes) {
+      res.set_header("Connection", "close");
+      reply_error(res, 413, reason_of(413, req, max_body_bytes),
+                  error_code_name(ErrorCode::kInvalidArgument));
+      return httplib::Server::HandlerResponse::Handled;
+    }
     if (climbs(req.path)) {
       reply_error(res, 400, "path '" + req.path + "': a '..' segment is not allowed",
                   error_code_name(ErrorCode::kInvalidArgument));

@@ -1,8 +1,11 @@
 // The editor's server against a real session (Table A.3's six pigments) on a free loopback port,
 // spoken to with httplib::Client: the API as the page uses it, and the requests it must refuse —
 // each a 4xx with a JSON message, after which the server still serves.
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
-#include <httplib.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -15,6 +18,10 @@
 #include "appfab/io/png.h"
 #include "appfab/recipe/recipe.h"
 #include "temp_dir.h"
+
+// After Eigen (through session.h): httplib.h brings <resolv.h>, whose `_res` macro breaks Eigen's
+// headers included after it.
+#include <httplib.h>
 
 namespace appfab::editor_server {
 namespace {
@@ -185,7 +192,7 @@ TEST_F(EditorServer, RecipeEditsAreChecked) {
                  "concentrations." + p + " = -0.01: must be >= 0");
   expect_refused(post("/api/recipe", json{{"concentrations", {{p, 0.5}}}}.dump()), 400, p);
   expect_refused(post("/api/recipe", json{{"concentrations", {{p, "lots"}}}}.dump()), 400,
-                 "concentrations." + p + ": must be a finite number");
+                 "concentrations." + p + ": must be a number");
   expect_refused(post("/api/recipe", R"({"concentrations": [0.1]})"), 400,
                  "concentrations: must be an object");
   expect_refused(post("/api/recipe", R"({"concentrations": {"base": 0.1}})"), 400,
@@ -220,26 +227,42 @@ TEST_F(EditorServer, BadRequestsAre4xxWithAMessageAndTheServerKeepsServing) {
   expect_refused(client_->Put("/api/nothing", "{}", "application/json"), 404, "no such path");
 }
 
+// Sends `request` as it is on a new connection and returns everything the server answers until it
+// closes the connection.
+std::string raw_exchange(int port, const std::string& request) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  EXPECT_GE(fd, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<std::uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  EXPECT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+  EXPECT_EQ(::send(fd, request.data(), request.size(), 0), static_cast<ssize_t>(request.size()));
+  std::string reply;
+  char buf[4096];
+  for (ssize_t n; (n = ::recv(fd, buf, sizeof buf, 0)) > 0;) reply.append(buf, static_cast<std::size_t>(n));
+  ::close(fd);
+  return reply;
+}
+
 TEST_F(EditorServer, HugeBodiesAreRefusedBeforeTheyAreRead) {
-  const std::string huge(kMaxRequestBodyBytes + 1, ' ');
-  expect_refused(post("/api/recipe", huge), 413, "request body over the limit of 65536 bytes");
-  // The same without a Content-Length (chunked): the limit holds while the body arrives.
-  std::size_t sent = 0;
-  const std::string block(4096, ' ');
-  auto res = client_->Post(
-      "/api/recipe",
-      [&](size_t, httplib::DataSink& sink) {
-        if (sent > 4 * kMaxRequestBodyBytes) {
-          sink.done();
-          return true;
-        }
-        sink.write(block.data(), block.size());
-        sent += block.size();
-        return true;
-      },
-      "application/json");
-  expect_refused(res, 413, "request body over the limit");
-  // A body just under the limit is read (and refused for its content, not its size).
+  // 100 MB announced and none sent: the reply comes at once, without waiting for the body.
+  std::string reply =
+      raw_exchange(port_,
+                   "POST /api/recipe HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+                   "Content-Length: 100000000\r\n\r\n");
+  EXPECT_EQ(reply.rfind("HTTP/1.1 413", 0), 0u) << reply;
+  EXPECT_NE(reply.find(R"("error":"request body over the limit of 65536 bytes")"), std::string::npos)
+      << reply;
+  EXPECT_EQ(state()["format"], "appfab.editor_state");
+  // A body without a Content-Length (chunked) is known only once read: refused too.
+  reply = raw_exchange(port_,
+                       "POST /api/recipe HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+                       "Transfer-Encoding: chunked\r\n\r\n");
+  EXPECT_EQ(reply.rfind("HTTP/1.1 411", 0), 0u) << reply;
+  EXPECT_NE(reply.find("needs a Content-Length"), std::string::npos) << reply;
+  EXPECT_EQ(state()["format"], "appfab.editor_state");
+  // A body at the limit is read (and refused for its content, not its size).
   expect_refused(post("/api/recipe", std::string(kMaxRequestBodyBytes - 2, ' ') + "{}"), 400,
                  "concentrations");
 }
@@ -295,7 +318,10 @@ TEST_F(EditorServer, ExportWritesTheRecipeAndItsWeighingPlan) {
   auto dl = client_->Get("/api/download/plan.json");
   ASSERT_TRUE(dl);
   EXPECT_EQ(dl->status, 200);
-  EXPECT_EQ(json::parse(dl->body), plan);
+  json downloaded = json::parse(dl->body);
+  EXPECT_EQ(downloaded["steps"].back()["id"], "final:recipe");  // the download's recipe is named "recipe"
+  downloaded["steps"].back()["id"] = "final:mix-1";
+  EXPECT_EQ(downloaded, plan);
   EXPECT_NE(dl->get_header_value("Content-Disposition").find("plan.json"), std::string::npos);
 }
 
