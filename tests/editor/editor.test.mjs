@@ -159,6 +159,9 @@ test('appfab editor in Chromium', { timeout: 10 * kTimeoutMs }, async (t) => {
     }
     const timings = /** @type {number[]} */ (await page.evaluate(() => /** @type {any} */ (window).appfabEditor.timings));
     const p95 = quantile(timings, 0.95), median = quantile(timings, 0.5);
+    const phases = /** @type {{reply_ms: number, built_ms: number}[]} */ (await page.evaluate(() => /** @type {any} */ (window).appfabEditor.phases));
+    console.log(`editor browser test: of which the API reply (median) ${quantile(phases.map((p) => p.reply_ms), 0.5).toFixed(1)} ms, ` +
+      `the page built ${quantile(phases.map((p) => p.built_ms), 0.5).toFixed(1)} ms`);
     console.log(`editor browser test: page interaction to updated images over ${timings.length} interactions: ` +
       `median ${median.toFixed(1)} ms, p95 ${p95.toFixed(1)} ms (Chromium headless, ${os.cpus().length} cores)`);
 
@@ -166,7 +169,7 @@ test('appfab editor in Chromium', { timeout: 10 * kTimeoutMs }, async (t) => {
     const r1 = await revision();
     const stepped = page.waitForResponse((r) => r.url().endsWith('/api/step'));
     await page.locator('#lab-step').fill('60');
-    await page.locator('#lab-step').dispatchEvent('change');
+    await page.locator('#lab-step').blur();  // the input's change event
     assert.equal((await stepped).status(), 200);
     await page.waitForFunction((r) => Number(document.body.dataset.revision) > r, r1);
     const unavailable = page.locator('.variation.unavailable').first();
@@ -215,6 +218,10 @@ test('appfab editor in Chromium', { timeout: 10 * kTimeoutMs }, async (t) => {
   editor.child.kill('SIGTERM');
   assert.deepEqual(await exited, { code: 0, signal: null });
   const log = editor.log.text;
+  // The server's share of the interactions: its own time per state-changing request.
+  const server_ms = [...log.matchAll(/editor: 200 POST \/api\/(?:choose|undo|redo|step) \(([\d.]+) ms\)/g)].map((m) => Number(m[1]));
+  console.log(`editor browser test: the server's time per state change (median) ${quantile(server_ms, 0.5).toFixed(1)} ms, ` +
+    `p95 ${quantile(server_ms, 0.95).toFixed(1)} ms over ${server_ms.length} requests; load average ${os.loadavg()[0].toFixed(1)}`);
   assert.match(log, /editor: 200 POST \/api\/choose/);
   assert.match(log, /appfab editor: stopped/);
   const bad = log.split('\n').filter((l) => /error|editor: [45]\d\d /i.test(l));

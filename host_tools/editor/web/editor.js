@@ -28,9 +28,10 @@
 
 /** Seconds of the last interactions, from the click to the moment every new image has loaded. */
 const timings = /** @type {number[]} */ ([]);
+/** The parts of each interaction's time, ms from the interaction. */
+const phases = /** @type {{reply_ms: number, built_ms: number, images_ms?: number}[]} */ ([]);
 /** @type {State | null} */
 let shown = null;
-let busy = false;
 
 /**
  * @param {string} id
@@ -177,7 +178,9 @@ function render_profiles(s) {
     box.textContent = 'no profile';
     return;
   }
-  const l0 = Math.floor(Math.log10(lo)), l1 = Math.ceil(Math.log10(hi));
+  // Six decades below the peak: deeper tails of dense materials would flatten everything else.
+  const l1 = Math.ceil(Math.log10(hi)), l0 = Math.max(Math.floor(Math.log10(lo)), l1 - 6);
+  const floor = 10 ** l0;
   const rmax = r[r.length - 1];
   /** @param {number} x */
   const X = (x) => L + ((W - L - R) * x) / rmax;
@@ -208,7 +211,11 @@ function render_profiles(s) {
   add('text', { x: (L + W - R) / 2, y: H - 4, 'text-anchor': 'middle', 'font-size': 12 }, 'r (mm)');
   bands.forEach((band, bi) => {
     const pts = [];
-    for (let i = 0; i < r.length; ++i) if (band[i] > 0) pts.push(`${X(r[i]).toFixed(1)},${Y(band[i]).toFixed(1)}`);
+    for (let i = 0; i < r.length; ++i) {
+      if (!(band[i] > 0)) continue;
+      pts.push(`${X(r[i]).toFixed(1)},${Y(Math.max(band[i], floor)).toFixed(1)}`);
+      if (band[i] < floor) break;  // the curve leaves the plot at its floor
+    }
     const colour = band_colour(s.band_centres_nm[bi]);
     add('polyline', { points: pts.join(' '), fill: 'none', stroke: colour, 'stroke-width': 1.6 });
     add('text', { x: W - R + 10, y: T + 14 + 16 * bi, fill: colour, 'font-size': 12 }, `${s.band_centres_nm[bi]} nm`);
@@ -236,7 +243,8 @@ function variation_card(v, s) {
   const thumbs = el('div', { class: 'thumbs' });
   const swatch = el('div', { class: 'swatch' });
   const img = /** @type {HTMLImageElement} */ (el('img', { class: 'edge', alt: `shadow edge of ${v.name}`, width: '96', height: '96' }));
-  thumbs.append(swatch, img);
+  // An unavailable variation has no picture: its place is blacked out (Fig. 3.7).
+  thumbs.append(swatch, v.available && v.state ? img : el('div', { class: 'edge blackout' }));
   card.append(el('span', { class: 'label' }, kLabels[v.name] || v.name), thumbs);
   /** @type {Promise<void>[]} */
   const loads = [];
@@ -261,10 +269,12 @@ function variation_card(v, s) {
 }
 
 /**
- * Shows a state; resolves when every image of it has loaded.
+ * Shows a state; resolves when every image of it has loaded. `built` is called when the page has
+ * been built, before the images have loaded.
  * @param {State} s
+ * @param {() => void} [built]
  */
-async function render(s) {
+async function render(s, built) {
   shown = s;
   const c = s.current;
   /** @type {Promise<void>[]} */
@@ -310,33 +320,46 @@ async function render(s) {
       `${h.label}: ${lab_text(h.lab)}` + (h.delta_e00_to_target === null ? '' : `, ΔE00 ${fmt(h.delta_e00_to_target, 2)}`));
     hist.append(li);
   });
+  if (built) built();
   await Promise.all(loads);
   document.body.dataset.revision = String(s.revision);
 }
 
 /**
  * One interaction: the API call, then the new state shown with all its images; the time from the
- * interaction to the last image is kept in `timings`.
+ * interaction to the last image is kept in `timings`, and its parts (reply, page built, images) in
+ * `phases`. Interactions run one after the other, in the order they were made.
  * @param {string} action
  * @param {unknown} [body]
  */
-async function act(action, body) {
-  if (busy) return;
-  busy = true;
+function act(action, body) {
   const t0 = performance.now();
+  queue = queue.then(() => run_action(action, body, t0));
+  return queue;
+}
+
+/** @type {Promise<void>} */
+let queue = Promise.resolve();
+
+/**
+ * @param {string} action
+ * @param {unknown} body
+ * @param {number} t0
+ */
+async function run_action(action, body, t0) {
   $('status').textContent = `${action}…`;
   try {
     const s = await api('POST', `api/${action}`, body === undefined ? {} : body);
-    await render(s);
+    const t_reply = performance.now();
+    await render(s, () => phases.push({ reply_ms: t_reply - t0, built_ms: performance.now() - t0 }));
     const ms = performance.now() - t0;
     timings.push(ms);
+    phases[phases.length - 1].images_ms = ms;
     $('status').textContent = `${action}: updated in ${ms.toFixed(0)} ms (revision ${s.revision})`;
     show_error(null);
   } catch (e) {
     show_error(e instanceof Error ? e.message : String(e));
     $('status').textContent = `${action} refused`;
-  } finally {
-    busy = false;
   }
 }
 
@@ -361,6 +384,7 @@ function wire() {
   const steps = () => {
     const lab_step = Number(/** @type {HTMLInputElement} */ ($('lab-step')).value);
     const scale = Number(/** @type {HTMLInputElement} */ ($('sigma-t-scale')).value);
+    if (shown && shown.steps.lab_step === lab_step && shown.steps.sigma_t_scale === scale) return;
     act('step', { colour_step: lab_step, translucency_step: scale });
   };
   $('lab-step').addEventListener('change', steps);
@@ -380,5 +404,5 @@ async function start() {
 
 /** What the browser test reads. */
 // @ts-ignore: a property of the page's own
-window.appfabEditor = { timings, state: () => shown };
+window.appfabEditor = { timings, phases, state: () => shown };
 document.addEventListener('DOMContentLoaded', start);
