@@ -5,7 +5,6 @@
 #include <regex>
 #include <system_error>
 
-#include "appfab/core/bands.h"
 #include "appfab/core/error.h"
 #include "appfab/editor/colour_variations.h"
 #include "appfab/fit/single.h"
@@ -68,11 +67,7 @@ Session::Session(SessionInputs inputs) : inputs_(std::move(inputs)) {
   std::optional<recipe::Recipe> start;
   if (!inputs_.recipe_path.empty()) start = recipe::read_recipe(inputs_.recipe_path);
   std::optional<Measurement> target;
-  if (!inputs_.target_path.empty()) {
-    target = read_measurement(inputs_.target_path);
-    check_band_centres(pigments_.band_centres_nm, "'" + inputs_.pigments_path + "'",
-                       target->band_centres_nm(), "'" + inputs_.target_path + "'");
-  }
+  if (!inputs_.target_path.empty()) target = read_measurement(inputs_.target_path);
   const double eta = eta_of(target, start);
   require(std::isfinite(eta) && eta > 1 && eta <= 3, "eta", eta, "must be in (1, 3]");
   model_ = fit::ForwardModel::at_eta(eta);
@@ -91,8 +86,9 @@ Session::Session(SessionInputs inputs) : inputs_(std::move(inputs)) {
     r.thickness_mm = target->thickness_mm;
 
   if (target) {
-    std::vector<double> rho;
-    for (const auto& b : target->bands) rho.push_back(b.rho);
+    // Its eta must be the model's and its bands the pigments' (errors name the file).
+    const editor::Target checked = editor_->target_from_measurement(*target, "'" + inputs_.target_path + "'");
+    const std::vector<double>& rho = checked.rho;
     std::optional<editor::Slab> slab;
     try {
       fit::SingleFitOptions fit_options;
@@ -138,16 +134,20 @@ nlohmann::json Session::state() {
                  {"recipe", path_or_null(inputs_.recipe_path)},
                  {"target", path_or_null(inputs_.target_path)},
                  {"export_dir", inputs_.export_dir}};
-  if (state_.current.preview.width_px > 0) j["current"]["image"] = relative_image("current", revision_);
-  for (auto& v : j["variations"]) {
-    const auto* var = find_variation(state_, v["name"].get<std::string>());
-    v["image"] = var && var->state && var->state->preview.width_px > 0
-                     ? nlohmann::json(relative_image(var->name, revision_))
-                     : nlohmann::json();
-  }
+  // Each picture twice: its URL, and the PNG itself as a data URL (a shadow edge is ~2 kB), so the
+  // page shows a new state without thirteen more requests.
+  const auto add_image = [&](nlohmann::json& at, const std::string& name) {
+    const std::optional<std::string> png = image_png(name);
+    at["image"] = png ? nlohmann::json(relative_image(name, revision_)) : nlohmann::json();
+    at["image_data"] =
+        png ? nlohmann::json("data:image/png;base64," +
+                             editor::base64(reinterpret_cast<const std::uint8_t*>(png->data()), png->size()))
+            : nlohmann::json();
+  };
+  add_image(j["current"], "current");
+  for (auto& v : j["variations"]) add_image(v, v["name"].get<std::string>());
   if (j["target"].is_object()) {
-    j["target"]["image"] =
-        state_.target_preview ? nlohmann::json(relative_image("target", revision_)) : nlohmann::json();
+    add_image(j["target"], "target");
     if (!target_preview_reason_.empty()) j["target"]["preview_reason"] = target_preview_reason_;
   }
   return j;

@@ -144,7 +144,7 @@ test('appfab editor in Chromium', { timeout: 10 * kTimeoutMs }, async (t) => {
     const after = await state();
     assert.deepEqual(after.current.fractions, chosen.state.fractions, `${id} became the current recipe`);
     assert.notDeepEqual(after.current.fractions, before.current.fractions);
-    assert.notEqual(await current_image.getAttribute('src'), before.current.image);
+    assert.notEqual(await current_image.getAttribute('src'), before.current.image_data);
     assert.ok(!before_shot.equals(await current_image.screenshot()), 'the shadow-edge image changed');
     assert.equal(await page.locator('#undo').isEnabled(), true);
 

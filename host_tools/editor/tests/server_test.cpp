@@ -108,6 +108,8 @@ TEST_F(EditorServer, StateHasTheCurrentRecipeAndTwelveVariations) {
   EXPECT_EQ(s["can_redo"], false);
   EXPECT_EQ(s["thickness_mm"], 10.0);
   EXPECT_EQ(s["current"]["image"], "api/image/current.png?rev=" + std::to_string(s["revision"].get<int>()));
+  EXPECT_EQ(s["current"]["image_data"].get<std::string>().rfind("data:image/png;base64,iVBORw0KGgo", 0), 0u)
+      << "the PNG itself, base64";
   for (const auto& v : s["variations"]) {
     if (v["available"].get<bool>()) {
       EXPECT_TRUE(v["state"].is_object()) << v["name"];

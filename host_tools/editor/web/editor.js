@@ -12,12 +12,12 @@
  *            max_excess: number}} Preview
  * @typedef {{fractions: number[], rho: number[], lab: Lab, srgb: Srgb, mean_sigma_t_per_mm: number,
  *            profile_r_mm: number[], profile: number[][], available: boolean, reason: string,
- *            delta_e00_to_target: number | null, preview?: Preview, image?: string,
+ *            delta_e00_to_target: number | null, preview?: Preview, image?: string, image_data?: string,
  *            recipe: {thickness_mm?: number | null}}} RecipeState
  * @typedef {{name: string, kind: string, available: boolean, reason: string,
- *            state: RecipeState | null, image?: string | null}} Variation
+ *            state: RecipeState | null, image?: string | null, image_data?: string | null}} Variation
  * @typedef {{name: string, rho: number[], lab: Lab, srgb: Srgb, preview?: Preview,
- *            image?: string | null}} Target
+ *            image?: string | null, image_data?: string | null}} Target
  * @typedef {{label: string, lab: Lab, delta_e00_to_target: number | null}} HistoryItem
  * @typedef {{revision: number, pigments: string[], band_centres_nm: number[], current: RecipeState,
  *            variations: Variation[], steps: {lab_step: number, sigma_t_scale: number},
@@ -251,7 +251,7 @@ function variation_card(v, s) {
   if (v.available && v.state) {
     swatch.style.background = css_colour(v.state.srgb);
     if (v.state.srgb.clipped) swatch.classList.add('clipped');
-    loads.push(load_image(img, v.image));
+    loads.push(load_image(img, v.image_data || v.image));
     const de = v.state.delta_e00_to_target;
     const dsig = v.state.mean_sigma_t_per_mm / s.current.mean_sigma_t_per_mm;
     card.append(el('span', { class: 'detail' },
@@ -284,7 +284,7 @@ async function render(s, built) {
   sw.style.background = css_colour(c.srgb);
   sw.classList.toggle('clipped', c.srgb.clipped);
   $('current-clipped').hidden = !c.srgb.clipped;
-  loads.push(load_image(/** @type {HTMLImageElement} */ ($('current-image')), c.image));
+  loads.push(load_image(/** @type {HTMLImageElement} */ ($('current-image')), c.image_data || c.image));
   $('current-scale').textContent = c.preview ? `${fmt(c.preview.mm_per_px, 3)} mm per pixel, ` +
     `${fmt(c.preview.mm_per_px * c.preview.width_px, 1)} mm wide` : '';
   const t = s.target;
@@ -294,7 +294,7 @@ async function render(s, built) {
     $('target-name').textContent = `${t.name}: ${lab_text(t.lab)}`;
     const ti = /** @type {HTMLImageElement} */ ($('target-image'));
     ti.hidden = !t.image;
-    loads.push(load_image(ti, t.image));
+    loads.push(load_image(ti, t.image_data || t.image));
   }
   render_numbers(s);
   for (const [kind, box] of [['colour', $('colour-variations')], ['translucency', $('translucency-variations')]]) {
