@@ -83,9 +83,12 @@ test('appfab editor in Chromium', { timeout: 10 * kTimeoutMs }, async (t) => {
     concentrations: Object.fromEntries(names.map((/** @type {string} */ p, /** @type {number} */ i) => [p, fractions[i]])),
   });
   const start = path.join(dir, 'start.json');
-  fs.writeFileSync(start, JSON.stringify(recipe('start', names.map(() => 0.002))));
+  // A light, translucent mix (Table A.3's order: white, yellow, red, green, blue, black), and a redder target.
+  const start_fractions = [6e-4, 3e-4, 2e-4, 5e-5, 5e-5, 1e-5];
+  assert.equal(names.length, start_fractions.length);
+  fs.writeFileSync(start, JSON.stringify(recipe('start', start_fractions)));
   const target_recipe = path.join(dir, 'target-recipe.json');
-  fs.writeFileSync(target_recipe, JSON.stringify(recipe('target', names.map((/** @type {string} */ _, /** @type {number} */ i) => 0.001 + 0.0005 * i))));
+  fs.writeFileSync(target_recipe, JSON.stringify(recipe('target', [6e-4, 3e-4, 4e-4, 5e-5, 5e-5, 1e-5])));
   const target = path.join(dir, 'target.json');
   execFileSync(appfab, ['recipe', 'predict', '--pigments', pigments, '--recipe', target_recipe, '--out', target]);
   const export_dir = path.join(dir, 'export');
@@ -147,6 +150,10 @@ test('appfab editor in Chromium', { timeout: 10 * kTimeoutMs }, async (t) => {
     assert.notEqual(await current_image.getAttribute('src'), before.current.image_data);
     assert.ok(!before_shot.equals(await current_image.screenshot()), 'the shadow-edge image changed');
     assert.equal(await page.locator('#undo').isEnabled(), true);
+    fs.mkdirSync(artefacts, { recursive: true });
+    const shot = path.join(artefacts, 'editor.png');
+    await page.screenshot({ path: shot, fullPage: true });
+    console.log(`editor browser test: screenshot ${shot}`);
 
     // More interactions for the latency figure: choose, undo, redo, alternating.
     for (let i = 0; i < kInteractions; ++i) {
@@ -204,10 +211,7 @@ test('appfab editor in Chromium', { timeout: 10 * kTimeoutMs }, async (t) => {
     assert.equal(written_plan.format, 'appfab.dilution_plan');
     assert.ok(fs.readFileSync(path.join(export_dir, 'browser.plan.txt'), 'utf8').length > 0);
 
-    fs.mkdirSync(artefacts, { recursive: true });
-    const shot = path.join(artefacts, 'editor.png');
-    await page.screenshot({ path: shot, fullPage: true });
-    console.log(`editor browser test: screenshot ${shot}`);
+    await page.screenshot({ path: path.join(artefacts, 'editor-gamut.png'), fullPage: true });
     assert.deepEqual(page_errors, [], 'the page reported no error');
   } finally {
     await context.close();
