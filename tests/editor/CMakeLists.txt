@@ -12,3 +12,7 @@ endif()
 set_tests_properties(editor_browser PROPERTIES
   ENVIRONMENT "APPFAB_BIN=$<TARGET_FILE:appfab>;APPFAB_EDITOR_ARTEFACTS=${CMAKE_CURRENT_BINARY_DIR}"
   TIMEOUT 600 LABELS "editor;browser")
+
+# `appfab editor` refusing to start (exit codes and messages).
+appfab_add_test(editor_cli_tests SOURCES editor_cli_test.cpp LIBS appfab::fit appfab_test_support LABELS editor)
+add_dependencies(editor_cli_tests appfab)

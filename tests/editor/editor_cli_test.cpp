@@ -1,0 +1,69 @@
+// `appfab editor` refusing to start: usage errors exit 2, bad values and files exit 1 naming them
+// (docs/conventions.md). Serving, the page and a clean stop on SIGTERM are the browser test's
+// (editor.test.mjs); the API is host_tools/editor/tests.
+#include <arpa/inet.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include "appfab/fit/pigments.h"
+#include "run_command.h"
+#include "temp_dir.h"
+
+namespace appfab {
+namespace {
+
+using testing::appfab;
+using testing::run_command;
+
+class EditorCli : public ::testing::Test {
+ protected:
+  void SetUp() override { fit::write_pigments(pigments_, fit::table_a3_pigments()); }
+  testing::TempDir dir_{"editor_cli"};
+  std::string pigments_ = dir_ / "pigments.json";
+};
+
+TEST_F(EditorCli, UsageErrorsExit2) {
+  EXPECT_EQ(run_command({appfab(), "editor"}).exit_code, 2) << "--pigments is required";
+  EXPECT_EQ(run_command({appfab(), "editor", "--pigments", pigments_, "--port", "http"}).exit_code, 2);
+  EXPECT_EQ(run_command({appfab(), "editor", "--pigments", pigments_, "--port", "-1"}).exit_code, 1);
+}
+
+TEST_F(EditorCli, BadValuesAndFilesExit1NamingThem) {
+  auto r = run_command({appfab(), "editor", "--pigments", pigments_, "--port", "70000"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("port = 70000"), std::string::npos) << r.err;
+  r = run_command({appfab(), "editor", "--pigments", dir_ / "missing.json", "--port", "0"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("missing.json"), std::string::npos) << r.err;
+  r = run_command({appfab(), "editor", "--pigments", pigments_, "--port", "0", "--lab-step", "-1"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("lab_step = -1"), std::string::npos) << r.err;
+  r = run_command({appfab(), "editor", "--pigments", pigments_, "--port", "0", "--illuminant", "F99"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("F99"), std::string::npos) << r.err;
+  r = run_command({appfab(), "editor", "--pigments", pigments_, "--port", "0", "--listen", "192.0.2.1"});
+  EXPECT_EQ(r.exit_code, 1) << "an address not on this machine (TEST-NET-1)";
+  EXPECT_NE(r.err.find("--listen 192.0.2.1"), std::string::npos) << r.err;
+}
+
+TEST_F(EditorCli, APortInUseIsAnError) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+  ASSERT_EQ(::listen(fd, 1), 0);
+  socklen_t len = sizeof addr;
+  ASSERT_EQ(::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len), 0);
+  const std::string port = std::to_string(ntohs(addr.sin_port));
+  const auto r = run_command({appfab(), "editor", "--pigments", pigments_, "--port", port});
+  ::close(fd);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("--port " + port + ": cannot listen there"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace appfab
