@@ -133,8 +133,19 @@ struct Server::Impl {
     };
   }
 
-  // The state after an action, the reply of every POST that changes it.
-  void reply_state(httplib::Response& res) { reply_json(res, 200, backend.state()); }
+  // A POST that changes the state: its body (a JSON object; `may_be_empty` for the requests without
+  // fields) handed to `act` with the backend, under the backend's lock; the reply is the new state.
+  template <typename Act>
+  void state_change(const std::string& path, bool may_be_empty, Act act) {
+    http.Post(path,
+              handler([this, path, may_be_empty, act](const httplib::Request& req, httplib::Response& res) {
+                const std::string what = "POST " + path;
+                const nlohmann::json doc = body_object(req, what, may_be_empty);
+                std::lock_guard lock(backend_mutex);
+                act(JsonField(doc, what), backend);
+                reply_json(res, 200, backend.state());
+              }));
+  }
 
   void log_line(const httplib::Request& req, const httplib::Response& res,
                 std::optional<Clock::time_point> t0) {
@@ -212,7 +223,7 @@ void Server::Impl::add_routes() {
 
   http.Get("/api/state", handler([this](const httplib::Request&, httplib::Response& res) {
              std::lock_guard lock(backend_mutex);
-             reply_state(res);
+             reply_json(res, 200, backend.state());
            }));
   http.Get(R"(/api/image/([^/]+)\.png)", handler([this](const httplib::Request& req, httplib::Response& res) {
              std::optional<std::string> png;
@@ -241,49 +252,21 @@ void Server::Impl::add_routes() {
              res.set_content(std::move(d->bytes), d->content_type);
            }));
 
-  http.Post("/api/choose", handler([this](const httplib::Request& req, httplib::Response& res) {
-              const std::string what = "POST /api/choose";
-              const nlohmann::json doc = body_object(req, what, false);
-              const std::string id = JsonField(doc, what)["id"].text();
-              std::lock_guard lock(backend_mutex);
-              backend.choose(id);
-              reply_state(res);
-            }));
-  http.Post("/api/step", handler([this](const httplib::Request& req, httplib::Response& res) {
-              const std::string what = "POST /api/step";
-              const nlohmann::json doc = body_object(req, what, false);
-              const JsonField body(doc, what);
-              const auto colour = optional_number(body, "colour_step");
-              const auto translucency = optional_number(body, "translucency_step");
-              if (!colour && !translucency)
-                json_field_error(what, "", "needs colour_step, translucency_step or both");
-              std::lock_guard lock(backend_mutex);
-              backend.set_steps(colour, translucency);
-              reply_state(res);
-            }));
-  http.Post("/api/undo", handler([this](const httplib::Request& req, httplib::Response& res) {
-              body_object(req, "POST /api/undo", true);
-              std::lock_guard lock(backend_mutex);
-              backend.undo();
-              reply_state(res);
-            }));
-  http.Post("/api/redo", handler([this](const httplib::Request& req, httplib::Response& res) {
-              body_object(req, "POST /api/redo", true);
-              std::lock_guard lock(backend_mutex);
-              backend.redo();
-              reply_state(res);
-            }));
-  http.Post("/api/recipe", handler([this](const httplib::Request& req, httplib::Response& res) {
-              const std::string what = "POST /api/recipe";
-              const nlohmann::json doc = body_object(req, what, false);
-              const JsonField concentrations = JsonField(doc, what)["concentrations"].object();
-              std::map<std::string, double> c;
-              for (const auto& [name, value] : concentrations.json().items())
-                c[name] = concentrations[name].number();
-              std::lock_guard lock(backend_mutex);
-              backend.set_recipe(c);
-              reply_state(res);
-            }));
+  state_change("/api/choose", false, [](const JsonField& body, Backend& b) { b.choose(body["id"].text()); });
+  state_change("/api/step", false, [](const JsonField& body, Backend& b) {
+    const auto colour = optional_number(body, "colour_step");
+    const auto translucency = optional_number(body, "translucency_step");
+    if (!colour && !translucency) body.fail("needs colour_step, translucency_step or both");
+    b.set_steps(colour, translucency);
+  });
+  state_change("/api/undo", true, [](const JsonField&, Backend& b) { b.undo(); });
+  state_change("/api/redo", true, [](const JsonField&, Backend& b) { b.redo(); });
+  state_change("/api/recipe", false, [](const JsonField& body, Backend& b) {
+    const JsonField concentrations = body["concentrations"].object();
+    std::map<std::string, double> c;
+    for (const auto& [name, value] : concentrations.json().items()) c[name] = concentrations[name].number();
+    b.set_recipe(c);
+  });
   http.Post("/api/export", handler([this](const httplib::Request& req, httplib::Response& res) {
               const std::string what = "POST /api/export";
               const nlohmann::json doc = body_object(req, what, true);

@@ -55,6 +55,17 @@ void emit_rows(png_structp png, png_infop info, int width, int height, int chann
   png_write_end(png, info);
 }
 
+// A libpng writer whose error messages land in `err` (256 bytes); Error(kInternal) when libpng has
+// no memory for it.
+void create_writer(char* err, png_structp& png, png_infop& info) {
+  png = png_create_write_struct(PNG_LIBPNG_VER_STRING, err, png_error_fn, png_warning_fn);
+  info = png ? png_create_info_struct(png) : nullptr;
+  if (!png || !info) {
+    png_destroy_write_struct(&png, &info);
+    throw Error(ErrorCode::kInternal, "libpng: out of memory");
+  }
+}
+
 // Writes rows of 8- or 16-bit samples for a gray/RGB image to `path`.
 void write_rows(const std::string& path, int width, int height, int channels, int bits,
                 const std::vector<png_byte>& bytes, int zlib_level = -1) {
@@ -63,12 +74,9 @@ void write_rows(const std::string& path, int width, int height, int channels, in
   FilePtr f(std::fopen(tmp.c_str(), "wb"));
   if (!f) throw Error(ErrorCode::kIo, "cannot write '" + path + "': " + std::strerror(errno));
   char err[256] = {0};
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, err, png_error_fn, png_warning_fn);
-  png_infop info = png ? png_create_info_struct(png) : nullptr;
-  if (!png || !info) {
-    png_destroy_write_struct(&png, &info);
-    throw Error(ErrorCode::kInternal, "libpng: out of memory");
-  }
+  png_structp png = nullptr;
+  png_infop info = nullptr;
+  create_writer(err, png, info);
   errno = 0;
   if (setjmp(png_jmpbuf(png))) {
     const int sys = errno;  // libpng says "Write Error"; the failed fwrite's errno says why (ENOSPC)
@@ -203,12 +211,9 @@ std::string encode_rows(int width, int height, int channels, int bits, const std
   check_rows("(in memory)", width, height, channels);
   std::string out;
   char err[256] = {0};
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, err, png_error_fn, png_warning_fn);
-  png_infop info = png ? png_create_info_struct(png) : nullptr;
-  if (!png || !info) {
-    png_destroy_write_struct(&png, &info);
-    throw Error(ErrorCode::kInternal, "libpng: out of memory");
-  }
+  png_structp png = nullptr;
+  png_infop info = nullptr;
+  create_writer(err, png, info);
   if (setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);
     throw Error(ErrorCode::kInternal, std::string("libpng: cannot encode the image: ") + err);
