@@ -10,11 +10,16 @@
 namespace appfab::editor {
 namespace {
 
+EditorOptions small_previews(int width_px, int height_px) {
+  EditorOptions o;
+  o.preview.width_px = width_px;
+  o.preview.height_px = height_px;
+  return o;
+}
+
 TEST(Editor, TwelveVariationsAroundASixPigmentRecipe) {
   const Editor ed(fit::table_a3_pigments(), fit::ForwardModel{}, "D65");
-  EditorOptions o;
-  o.preview.width_px = 64;
-  o.preview.height_px = 16;
+  const EditorOptions o = small_previews(64, 16);
   const recipe::Recipe r = testing::six_pigment_recipe();
   const Target target = ed.target_from_rho("t", ed.state_of(r, std::nullopt, o).rho);
   const EditorState st = ed.evaluate(r, target, o);
@@ -86,6 +91,19 @@ TEST(Editor, BadInputsNameTheField) {
   recipe::Recipe r = testing::six_pigment_recipe();
   r.concentrations["gold"] = 0.001;
   EXPECT_THROW(ed.evaluate(r, std::nullopt, o), Error);
+  r = testing::six_pigment_recipe();
+  r.concentrations["red"] = -0.001;
+  try {
+    ed.evaluate(r, std::nullopt, o);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("pigment 'red'"), std::string::npos) << e.what();
+  }
+  r = testing::six_pigment_recipe();
+  r.concentrations["white"] = 0.2;  // over the master batch: shown, not available
+  const RecipeState over = ed.state_of(r, std::nullopt, o);
+  EXPECT_FALSE(over.available);
+  EXPECT_NE(over.reason.find("above the master batch"), std::string::npos) << over.reason;
   o.lab_step = -1;
   try {
     ed.evaluate(testing::six_pigment_recipe(), std::nullopt, o);
@@ -95,17 +113,9 @@ TEST(Editor, BadInputsNameTheField) {
   }
 }
 
-}  // namespace
-}  // namespace appfab::editor
-
-namespace appfab::editor {
-namespace {
-
 TEST(Editor, ResultDoesNotDependOnTheThreadCount) {
   const Editor ed(fit::table_a3_pigments(), fit::ForwardModel{}, "D65");
-  EditorOptions o;
-  o.preview.width_px = 32;
-  o.preview.height_px = 4;
+  EditorOptions o = small_previews(32, 4);
   o.threads = 1;
   const nlohmann::json one = to_json(ed.evaluate(testing::six_pigment_recipe(), std::nullopt, o), true);
   o.threads = 3;
