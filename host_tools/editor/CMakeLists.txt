@@ -29,7 +29,7 @@ target_link_libraries(appfab_editor_server PUBLIC appfab::core appfab::io appfab
 appfab_target_defaults(appfab_editor_server)
 
 appfab_add_test(editor_server_tests SOURCES tests/server_test.cpp
-  LIBS appfab::editor_server appfab_test_support PkgConfig::CPPHTTPLIB)
+  LIBS appfab::editor_server appfab_test_support PkgConfig::CPPHTTPLIB LABELS editor)
 if(TARGET editor_server_tests)
   target_compile_definitions(editor_server_tests PRIVATE APPFAB_EDITOR_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/web")
 endif()

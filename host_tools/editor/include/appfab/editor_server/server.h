@@ -6,8 +6,9 @@
 //   ServerOptions: listen_address is an IPv4/IPv6 literal or host name to bind (127.0.0.1 by default:
 //   the editor has no authentication, so other interfaces are opt-in and the CLI warns about them);
 //   port 0..65535, 0 = a free port chosen by the system. max_body_bytes (1 ..
-//   kMaxRequestBodyBytesLimit) bounds a request body; a larger one is refused with 413 before it is
-//   read. validate() throws Error(kInvalidArgument) naming the field.
+//   kMaxRequestBodyBytesLimit) bounds a request body: a Content-Length over it is refused with 413
+//   from the headers, before the body is read, and a body without a Content-Length (chunked) with
+//   411. validate() throws Error(kInvalidArgument) naming the field.
 //   Server(backend, options, log): bind() binds the socket and returns the port (Error(kIo) naming
 //   the address and port when the system refuses); run() serves until stop() (blocking; every
 //   request on a pool of worker threads; the backend is called under one mutex, so it need not be
@@ -21,8 +22,9 @@
 //   serving: malformed JSON or a body that is not an object 400; a field of the wrong type or out of
 //   range 400; an unknown pigment or variation 400; an unavailable variation, nothing to undo or redo
 //   409; an unknown path 404; a path with a ".." segment 400; a wrong method 405; a body over the
-//   limit 413. Every request is logged on `log` as one line "editor: <status> <method> <path>
-//   (<ms> ms)"; a refused request adds ": <message>"; a 5xx line reads "editor: error: ...".
+//   limit 413, without a Content-Length 411. Every request is logged on `log` as one line
+//   "editor: <status> <method> <path> (<ms> ms)"; a refused request adds ": <message>"; a 5xx line
+//   reads "editor: error: ...".
 #pragma once
 
 #include <cstddef>
