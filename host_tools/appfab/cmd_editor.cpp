@@ -50,6 +50,9 @@ void register_editor(CLI::App& app, Globals&) {
   sub->add_option("--sample-g", inputs.options.gamut.dilution.sample_g,
                   "Cured sample weight of the weighing plan, g")
       ->capture_default_str();
+  sub->add_option("--threads", inputs.options.threads,
+                  "Threads for the twelve variations (results do not depend on it)")
+      ->capture_default_str();
   sub->callback([] {
     server.validate();
     editor_server::Session session(inputs);

@@ -7,7 +7,8 @@
 // the last updated image is printed (p95), not asserted.
 //
 // Environment (set by CTest, tests/editor/CMakeLists.txt): APPFAB_BIN (the appfab executable),
-// APPFAB_EDITOR_ARTEFACTS (folder for the screenshot), CHROMIUM (default /usr/bin/chromium).
+// APPFAB_EDITOR_ARTEFACTS (folder for the screenshot), CHROMIUM (default /usr/bin/chromium);
+// APPFAB_EDITOR_ARGS adds options to `appfab editor` (for measuring, e.g. "--threads 1").
 // Without Chromium or playwright-core the test fails, saying what to install: nothing is skipped.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
@@ -93,7 +94,7 @@ test('appfab editor in Chromium', { timeout: 10 * kTimeoutMs }, async (t) => {
   execFileSync(appfab, ['recipe', 'predict', '--pigments', pigments, '--recipe', target_recipe, '--out', target]);
   const export_dir = path.join(dir, 'export');
 
-  const editor = start_editor(['--pigments', pigments, '--recipe', start, '--target', target, '--export-dir', export_dir]);
+  const editor = start_editor([...(process.env.APPFAB_EDITOR_ARGS || '').split(' ').filter(Boolean), '--pigments', pigments, '--recipe', start, '--target', target, '--export-dir', export_dir]);
   const url = await editor.url;
   t.after(() => { if (editor.child.exitCode === null) editor.child.kill('SIGKILL'); });
 
