@@ -99,3 +99,5 @@ add_test(NAME export_scene_cli
          COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider --basetemp=${CMAKE_BINARY_DIR}/pytest_export_scene_cli
                  ${CMAKE_CURRENT_SOURCE_DIR}/python/test_export.py)
 set_tests_properties(export_scene_cli PROPERTIES TIMEOUT 300 LABELS python ENVIRONMENT "APPFAB=$<TARGET_FILE:appfab>")
+# The appearance editor's page in Chromium (tests/editor, node --test + playwright-core).
+add_subdirectory(editor)

@@ -52,3 +52,6 @@ target_link_libraries(appfab PRIVATE glog::glog)
 # export mitsuba3|pbrt-v4 (sdk/scene, docs/export.md): a material as a renderer's scene.
 target_sources(appfab PRIVATE cmd_export.cpp)
 target_link_libraries(appfab PRIVATE appfab::scene appfab::mesh)
+# editor (spec §3.7, docs/editor.md): the appearance editor's web page and its server.
+target_sources(appfab PRIVATE cmd_editor.cpp)
+target_link_libraries(appfab PRIVATE appfab::editor_server)
