@@ -92,3 +92,21 @@ add_dependencies(color_cli_tests appfab)
 appfab_add_test(perceptual_cli_tests SOURCES perceptual/perceptual_cli_test.cpp
   LIBS appfab_test_support appfab::io nlohmann_json::nlohmann_json)
 add_dependencies(perceptual_cli_tests appfab)
+
+# MPI runs (docs/mpi.md): byte-identical to one process on 1-3 processes, checkpoint/resume, a dead
+# rank. Registered only when MPI was found (the configure log says which).
+if(APPFAB_MPI)
+  set(_mpi_test ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_run_test.sh $<TARGET_FILE:appfab> ${MPIEXEC_EXECUTABLE})
+  foreach(_np 1 2 3)
+    add_test(NAME mpi_optics_mc_np${_np} COMMAND ${_mpi_test} mc ${_np})
+    add_test(NAME mpi_optics_table_np${_np} COMMAND ${_mpi_test} table ${_np})
+  endforeach()
+  add_test(NAME mpi_optics_mc_threads_np2 COMMAND ${_mpi_test} mc-threads 2)
+  add_test(NAME mpi_table_checkpoint_resume COMMAND ${_mpi_test} resume)
+  add_test(NAME mpi_dead_rank COMMAND ${_mpi_test} dead-rank)
+  get_property(_mpi_tests DIRECTORY PROPERTY TESTS)
+  list(FILTER _mpi_tests INCLUDE REGEX "^mpi_")
+  # mpirun refuses root unless told (CI runs as root); no tight timeouts on a loaded machine.
+  set_tests_properties(${_mpi_tests} PROPERTIES TIMEOUT 300 LABELS mpi
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader,tcp")
+endif()

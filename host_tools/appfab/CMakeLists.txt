@@ -48,3 +48,9 @@ target_link_libraries(appfab PRIVATE appfab::perceptual)
 
 # glog (Ceres' logger): main() keeps it quiet below FATAL; the fitters report failures as appfab::Error.
 target_link_libraries(appfab PRIVATE glog::glog)
+
+# --mpi on optics mc, optics table build and bench validate (docs/mpi.md), when MPI was found.
+if(TARGET appfab::mpi)
+  target_sources(appfab PRIVATE cmd_mpi.cpp)
+  target_link_libraries(appfab PRIVATE appfab::mpi)
+endif()

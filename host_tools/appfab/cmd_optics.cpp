@@ -9,7 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "appfab/core/blocks.h"
 #include "appfab/core/error.h"
+#include "appfab/io/atomic_file.h"
 #include "appfab/io/plot.h"
 #include "appfab/optics/mc.h"
 #include "appfab/optics/qd.h"
@@ -49,6 +51,7 @@ void register_optics(CLI::App& app, Globals&) {
     static std::uint64_t photons = 100000, seed = 1;
     static int threads = 0, r_bins = 0;
     static bool json = false;
+    static std::string mc_out;
     sub->add_option("--albedo", albedo, "Single-scattering albedo in [0, 1]")->required();
     sub->add_option("--g", g, "Henyey-Greenstein anisotropy in (-1, 1)");
     sub->add_option("--eta", eta, "Slab refractive index (ambient is 1)");
@@ -61,6 +64,9 @@ void register_optics(CLI::App& app, Globals&) {
         ->check(CLI::IsMember({"pencil", "disk", "inside"}));
     sub->add_option("--r-bins", r_bins, "Radial bins for R(r), T(r) (0 = none in the output)");
     sub->add_option("--r-max-mm", r_max, "Radius covered by the bins, mm");
+    writes(sub->add_option(
+        "--out", mc_out,
+        "Also write the result (appfab.mc_result: the tallies alone, no timings) to this file"));
     add_json_flag(sub, json);
     sub->callback([] {
       require(r_bins >= 0, "--r-bins", r_bins, "must be >= 0 (0 = no radial tallies in the output)");
@@ -77,6 +83,8 @@ void register_optics(CLI::App& app, Globals&) {
       opt.threads = threads;
       opt.r_bins = r_bins > 0 ? r_bins : 1;
       opt.r_max_mm = r_max;
+      const BlockExecutor& executor = process_executor();  // this process, or the MPI job (--mpi)
+      opt.executor = &executor;
       const optics::McResult r = optics::run_mc(slab, src, opt);
       nlohmann::json doc = {{"specular_reflectance", r.specular_reflectance},
                             {"diffuse_reflectance", r.diffuse_reflectance},
@@ -97,14 +105,33 @@ void register_optics(CLI::App& app, Globals&) {
         doc["T_per_mm2"] = r.T_per_mm2;
         doc["T_stderr"] = r.T_stderr;
       }
-      if (json) {
-        print_json(doc);
-      } else {
-        std::cout << "specular " << r.specular_reflectance << "\ndiffuse reflectance "
-                  << r.diffuse_reflectance << " ± " << r.diffuse_reflectance_stderr << "\ntransmittance "
-                  << r.transmittance << " ± " << r.transmittance_stderr << "\nabsorbed " << r.absorbed
-                  << "\nphotons/s " << r.photons_per_second << "\n";
-      }
+      executor.on_lead([&] {  // the lead process alone writes and prints
+        if (!mc_out.empty()) {
+          // The file holds what the seed and the problem determine: no throughput, no thread count, so
+          // runs on any number of threads and processes write the same bytes.
+          nlohmann::json file = doc;
+          file.erase("photons_per_second");
+          file.erase("threads");
+          file["format"] = "appfab.mc_result";
+          file["version"] = 1;
+          file["albedo"] = albedo;
+          file["g"] = g;
+          file["eta"] = eta;
+          file["optical_thickness"] = number_or_inf(slab.layers[0].thickness_mm);
+          file["incidence_deg"] = incidence;
+          file["source"] = source;
+          write_file_atomic(mc_out, file.dump(2) + "\n");
+        }
+        if (json) {
+          print_json(doc);
+        } else {
+          std::cout << "specular " << r.specular_reflectance << "\ndiffuse reflectance "
+                    << r.diffuse_reflectance << " ± " << r.diffuse_reflectance_stderr << "\ntransmittance "
+                    << r.transmittance << " ± " << r.transmittance_stderr << "\nabsorbed " << r.absorbed
+                    << "\nphotons/s " << r.photons_per_second << "\n";
+        }
+        return std::string();
+      });
     });
   }
 
@@ -223,20 +250,36 @@ void register_optics(CLI::App& app, Globals&) {
     table->require_subcommand(1);
     auto* sub = table->add_subcommand("build", "Regenerate the rho table for an index (seconds)");
     static optics::RhoTableSpec spec;
+    static optics::RhoBuildOptions how;
     static std::string out;
     sub->add_option("--eta", spec.eta, "Relative index of the slab (in air)");
     writes(sub->add_option("--out", out, "Output file (written atomically)")->required());
     sub->add_option("--quadrature-points", spec.quadrature_points, "Gauss points per angular panel");
     sub->add_option("--u-step", spec.u_step, "Node spacing in log10(1 - albedo)");
     sub->add_option("--v-step", spec.v_step, "Node spacing in log10(optical thickness)");
+    sub->add_option("--threads", how.threads,
+                    "Threads per process (0 = all); the table does not depend on it");
+    writes(sub->add_option(
+        "--checkpoint", how.checkpoint_path,
+        "Keep the finished rows in this file and resume from it (removed when the table is written)"));
     sub->callback([] {
+      if (!how.checkpoint_path.empty() && std::filesystem::path(how.checkpoint_path).lexically_normal() ==
+                                              std::filesystem::path(out).lexically_normal())
+        throw Error(ErrorCode::kInvalidArgument,
+                    "--checkpoint = '" + how.checkpoint_path + "': must not be the --out file");
       std::ostringstream cmd;
       cmd << "appfab optics table build --eta " << spec.eta << " --quadrature-points "
           << spec.quadrature_points << " --u-step " << spec.u_step << " --v-step " << spec.v_step << " --out "
           << std::filesystem::path(out).filename().string();
-      const optics::RhoTable t = optics::RhoTable::build(spec);
-      t.save(out, cmd.str());
-      std::cerr << "wrote " << out << " (" << t.nu() << " x " << t.nv() << " nodes + semi-infinite row)\n";
+      const BlockExecutor& executor = process_executor();  // this process, or the MPI job (--mpi)
+      how.executor = &executor;
+      const optics::RhoTable t = optics::RhoTable::build(spec, how);
+      executor.on_lead([&] {  // written once, by the lead process, after every row is in
+        t.save(out, cmd.str());
+        if (!how.checkpoint_path.empty()) std::filesystem::remove(how.checkpoint_path);
+        std::cerr << "wrote " << out << " (" << t.nu() << " x " << t.nv() << " nodes + semi-infinite row)\n";
+        return std::string();
+      });
     });
   }
 

@@ -1,5 +1,5 @@
 appfab_add_library(core
-  SOURCES error.cpp progress.cpp paths.cpp bands.cpp ${APPFAB_VERSION_CPP}
+  SOURCES error.cpp progress.cpp paths.cpp bands.cpp blocks.cpp ${APPFAB_VERSION_CPP}
   PUBLIC_LIBS Threads::Threads)
 add_dependencies(appfab_core appfab_version_gen)
 target_compile_definitions(appfab_core PRIVATE APPFAB_SOURCE_DATA_DIR="${APPFAB_DATA_DIR}")

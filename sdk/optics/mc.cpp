@@ -14,6 +14,7 @@
 #include <string>
 #include <thread>
 
+#include "appfab/core/blocks.h"
 #include "appfab/core/error.h"
 #include "appfab/core/progress.h"
 #include "appfab/optics/fresnel.h"
@@ -91,13 +92,25 @@ struct Tally {
   std::vector<double> A_layer, Rb, Rb2, Tb, Tb2;
   Tally(std::size_t layers, std::size_t bins)
       : A_layer(layers, 0.0), Rb(bins, 0.0), Rb2(bins, 0.0), Tb(bins, 0.0), Tb2(bins, 0.0) {}
-  void clear() {
-    R = R2 = T = T2 = A = Ru = Tu = 0;
-    std::fill(A_layer.begin(), A_layer.end(), 0.0);
-    std::fill(Rb.begin(), Rb.end(), 0.0);
-    std::fill(Rb2.begin(), Rb2.end(), 0.0);
-    std::fill(Tb.begin(), Tb.end(), 0.0);
-    std::fill(Tb2.begin(), Tb2.end(), 0.0);
+  // The bit-exact bytes of the tally (core/blocks.h) and back.
+  std::string pack() const {
+    std::vector<double> v = {R, R2, T, T2, A, Ru, Tu};
+    for (const auto* part : {&A_layer, &Rb, &Rb2, &Tb, &Tb2}) v.insert(v.end(), part->begin(), part->end());
+    return pack_doubles(v);
+  }
+  static Tally unpack(const std::string& bytes, std::size_t layers, std::size_t bins) {
+    const std::vector<double> v = unpack_doubles(bytes);
+    Tally t(layers, bins);
+    if (v.size() != 7 + layers + 4 * bins)
+      throw Error(ErrorCode::kInternal, "optics mc: a chunk tally has " + std::to_string(v.size()) +
+                                            " values, not " + std::to_string(7 + layers + 4 * bins));
+    t.R = v[0], t.R2 = v[1], t.T = v[2], t.T2 = v[3], t.A = v[4], t.Ru = v[5], t.Tu = v[6];
+    auto at = v.begin() + 7;
+    for (auto* part : {&t.A_layer, &t.Rb, &t.Rb2, &t.Tb, &t.Tb2}) {
+      std::copy(at, at + std::ptrdiff_t(part->size()), part->begin());
+      at += std::ptrdiff_t(part->size());
+    }
+    return t;
   }
   void add(const Tally& o) {
     R += o.R, R2 += o.R2, T += o.T, T2 += o.T2, A += o.A, Ru += o.Ru, Tu += o.Tu;
@@ -338,31 +351,27 @@ McResult run_mc(const McSlab& slab, const McSource& source, const McOptions& opt
       options.threads > 0 ? options.threads : int(std::max(1u, std::thread::hardware_concurrency()));
   const std::uint64_t chunks = (options.photons + kChunkPhotons - 1) / kChunkPhotons;
   threads = int(std::min<std::uint64_t>(std::uint64_t(threads), chunks));
-  const std::uint64_t wave = std::uint64_t(threads) * 8;
 
+  // Chunks are handed to the executor in waves (8 per thread and process) and their tallies come back
+  // in chunk order, so the sums below are the same whoever traced each chunk (core/blocks.h).
+  const BlockExecutor& executor = options.executor ? *options.executor : local_executor();
+  const std::uint64_t wave = std::uint64_t(threads) * 8 * std::uint64_t(std::max(1, executor.ranks()));
   Tally total(nl, bins);
-  std::vector<Tally> wave_tallies(std::size_t(std::min(wave, chunks)), Tally(nl, bins));
   Progress progress("optics mc: photons", options.photons);
+  auto chunk_photons = [&](std::uint64_t c) {
+    return std::min(kChunkPhotons, options.photons - c * kChunkPhotons);
+  };
   for (std::uint64_t w0 = 0; w0 < chunks; w0 += wave) {
     const std::uint64_t w1 = std::min(chunks, w0 + wave);
-    std::atomic<std::uint64_t> next{w0};
-    auto worker = [&] {
-      for (std::uint64_t c; (c = next.fetch_add(1)) < w1;) {
-        Tally& t = wave_tallies[std::size_t(c - w0)];
-        t.clear();
-        const std::uint64_t count = std::min(kChunkPhotons, options.photons - c * kChunkPhotons);
-        tracer.run_chunk(options.seed, c, count, t);
-        progress.advance(count);
-      }
-    };
-    if (threads == 1) {
-      worker();
-    } else {
-      std::vector<std::thread> pool;
-      for (int i = 0; i < threads; ++i) pool.emplace_back(worker);
-      for (auto& th : pool) th.join();
-    }
-    for (std::uint64_t c = w0; c < w1; ++c) total.add(wave_tallies[std::size_t(c - w0)]);  // chunk order
+    const std::vector<std::string> tallies = executor.run(
+        std::size_t(w1 - w0), threads,
+        [&](std::size_t k) {
+          Tally t(nl, bins);
+          tracer.run_chunk(options.seed, w0 + k, chunk_photons(w0 + k), t);
+          return t.pack();
+        },
+        &progress, [&](std::size_t k) { return chunk_photons(w0 + k); });
+    for (const std::string& t : tallies) total.add(Tally::unpack(t, nl, bins));  // chunk order
   }
   progress.finish();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

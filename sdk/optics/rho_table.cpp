@@ -8,12 +8,16 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iomanip>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <sstream>
+#include <thread>
 #include <utility>
 
+#include "appfab/core/blocks.h"
 #include "appfab/core/error.h"
 #include "appfab/core/parallel.h"
 #include "appfab/core/paths.h"
@@ -133,36 +137,135 @@ void RhoTable::prepare() {
   finf_u_ = derivative(finf_, hu);
 }
 
-RhoTable RhoTable::build(const RhoTableSpec& spec) {
+RhoTable RhoTable::build(const RhoTableSpec& spec) { return build(spec, RhoBuildOptions{}); }
+
+void RhoBuildOptions::validate() const {
+  require(threads >= 0 && threads <= 1024, "threads", threads, "must be in [0, 1024] (0 = all)");
+}
+
+namespace {
+constexpr const char* kCheckpointFormat = "appfab.rho_table_checkpoint";
+constexpr int kCheckpointVersion = 1;
+
+nlohmann::json spec_json(const RhoTableSpec& s) {
+  return {{"eta", s.eta},       {"u_min", s.u_min},
+          {"u_max", s.u_max},   {"u_step", s.u_step},
+          {"v_min", s.v_min},   {"v_max", s.v_max},
+          {"v_step", s.v_step}, {"quadrature_points", s.quadrature_points}};
+}
+
+// The rows a checkpoint holds ({row: nv values + the semi-infinite one}), after checking that it is a
+// checkpoint of this very table.
+std::map<int, std::vector<double>> read_checkpoint(const std::string& path, const RhoTableSpec& spec, int nu,
+                                                   int nv) {
+  const nlohmann::json j = read_json_file(path);
+  check_header(j, path, kCheckpointFormat, kCheckpointVersion);
+  const JsonField doc(j, path);
+  const JsonField s = doc["spec"];
+  const nlohmann::json want = spec_json(spec);
+  for (auto it = want.begin(); it != want.end(); ++it) {
+    const double have = s[it.key()].number(), expected = it.value().get<double>();
+    if (have != expected)
+      s[it.key()].fail(nlohmann::json(have).dump() + " differs from this build's " +
+                       nlohmann::json(expected).dump() +
+                       ": a checkpoint resumes only the same table (remove the file to start again)");
+  }
+  std::map<int, std::vector<double>> rows;
+  const JsonField list = doc["rows"];
+  for (std::size_t k = 0; k < list.size(); ++k) {
+    const JsonField r = list[k];
+    const int i = static_cast<int>(r["row"].integer(0, nu - 1));
+    if (rows.count(i)) r["row"].fail(std::to_string(i) + ": row listed twice");
+    std::vector<double> v = r["rho"].numbers(static_cast<std::size_t>(nv));
+    v.push_back(r["rho_semi_infinite"].number());
+    rows[i] = std::move(v);
+  }
+  return rows;
+}
+
+void write_checkpoint(const std::string& path, const RhoTableSpec& spec,
+                      const std::map<int, std::vector<double>>& rows) {
+  nlohmann::json doc;
+  doc["format"] = kCheckpointFormat;
+  doc["version"] = kCheckpointVersion;
+  doc["spec"] = spec_json(spec);
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& [i, v] : rows)
+    list.push_back(
+        {{"row", i}, {"rho", std::vector<double>(v.begin(), v.end() - 1)}, {"rho_semi_infinite", v.back()}});
+  doc["rows"] = list;
+  write_file_atomic(path, doc.dump() + "\n");
+}
+}  // namespace
+
+RhoTable RhoTable::build(const RhoTableSpec& spec, const RhoBuildOptions& how) {
   spec.validate();
+  how.validate();
+  const BlockExecutor& executor = how.executor ? *how.executor : local_executor();
   RhoTable t;
   t.eta_ = spec.eta;
   t.quadrature_points_ = spec.quadrature_points;
   t.u_ = grid(spec.u_min, spec.u_max, spec.u_step);
   t.v_ = grid(spec.v_min, spec.v_max, spec.v_step);
   const int nu = int(t.u_.size()), nv = int(t.v_.size());
+  const double norm = rho_exit_normalization(spec.eta);
+  // Block = one albedo row: nv nodes and the semi-infinite value (deterministic, no random numbers).
+  auto row = [&](int i) {
+    RteMedium m;
+    m.albedo = t.u_[i] >= 0 ? 0.0 : 1 - std::pow(10.0, t.u_[i]);
+    m.eta = spec.eta;
+    m.quadrature_points = spec.quadrature_points;
+    const RteSolver solver(m);
+    std::vector<double> v(std::size_t(nv) + 1);
+    for (int j = 0; j < nv; ++j)
+      v[j] = round_sig(solver.solve(std::pow(10.0, t.v_[j])).diffuse_reflectance / norm);
+    v[nv] = round_sig(solver.solve(std::numeric_limits<double>::infinity()).diffuse_reflectance / norm);
+    return v;
+  };
+  // Rows finished by an earlier run (read by the lead process, handed to all).
+  std::map<int, std::vector<double>> done;
+  if (!how.checkpoint_path.empty()) {
+    const std::string bytes = executor.on_lead([&] {
+      std::string packed;
+      if (!std::filesystem::exists(how.checkpoint_path)) return packed;
+      for (const auto& [i, v] : read_checkpoint(how.checkpoint_path, spec, nu, nv)) {
+        std::vector<double> r = {double(i)};
+        r.insert(r.end(), v.begin(), v.end());
+        packed += pack_doubles(r);
+      }
+      return packed;
+    });
+    const std::vector<double> flat = unpack_doubles(bytes);
+    for (std::size_t k = 0; k + std::size_t(nv) + 2 <= flat.size(); k += std::size_t(nv) + 2)
+      done[int(flat[k])] = std::vector<double>(flat.begin() + std::ptrdiff_t(k + 1),
+                                               flat.begin() + std::ptrdiff_t(k + nv + 2));
+  }
+  std::vector<int> todo;
+  for (int i = 0; i < nu; ++i)
+    if (!done.count(i)) todo.push_back(i);
+  Progress progress("optics table: albedo rows", std::uint64_t(nu));
+  progress.advance(std::uint64_t(nu) - todo.size());
+  const int threads = how.threads > 0 ? how.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+  // Waves of one row per thread and process; the checkpoint is rewritten after each.
+  const std::size_t wave = std::size_t(threads) * std::size_t(std::max(1, executor.ranks()));
+  for (std::size_t w0 = 0; w0 < todo.size(); w0 += wave) {
+    const std::size_t w1 = std::min(todo.size(), w0 + wave);
+    const std::vector<std::string> rows = executor.run(
+        w1 - w0, threads, [&](std::size_t k) { return pack_doubles(row(todo[w0 + k])); }, &progress);
+    for (std::size_t k = 0; k < rows.size(); ++k) done[todo[w0 + k]] = unpack_doubles(rows[k]);
+    if (!how.checkpoint_path.empty() && w1 < todo.size())
+      executor.on_lead([&] {
+        write_checkpoint(how.checkpoint_path, spec, done);
+        return std::string();
+      });
+  }
+  progress.finish();
   t.f_.assign(std::size_t(nu) * nv, 0.0);
   t.finf_.assign(nu, 0.0);
-  const double norm = rho_exit_normalization(spec.eta);
-  Progress progress("optics table: albedo rows", std::uint64_t(nu));
-  std::atomic<int> next{0};
-  auto worker = [&] {
-    for (int i; (i = next.fetch_add(1)) < nu;) {
-      RteMedium m;
-      m.albedo = t.u_[i] >= 0 ? 0.0 : 1 - std::pow(10.0, t.u_[i]);
-      m.eta = spec.eta;
-      m.quadrature_points = spec.quadrature_points;
-      const RteSolver solver(m);
-      for (int j = 0; j < nv; ++j) {
-        t.f_[t.idx(i, j)] = round_sig(solver.solve(std::pow(10.0, t.v_[j])).diffuse_reflectance / norm);
-      }
-      t.finf_[i] =
-          round_sig(solver.solve(std::numeric_limits<double>::infinity()).diffuse_reflectance / norm);
-      progress.advance();
-    }
-  };
-  run_on_threads(0, worker);  // all cores; rows are handed out by the worker's own counter
-  progress.finish();
+  for (const auto& [i, v] : done) {
+    for (int j = 0; j < nv; ++j) t.f_[t.idx(i, j)] = v[j];
+    t.finf_[i] = v[nv];
+  }
   t.prepare();
   return t;
 }

@@ -28,13 +28,18 @@
 //   standard errors. photons_per_second is the measured throughput of this call.
 //   Determinism: photons are traced in fixed chunks of 16384, chunk k from its own random stream derived
 //   from (seed, k) (SplitMix64 -> xoshiro256++), and chunk tallies are merged in chunk order, so every
-//   result depends only on seed and photon count, never on the thread count (bit-identical).
+//   result depends only on seed and photon count, never on the thread count (bit-identical) nor on the
+//   number of MPI processes (McOptions::executor; the chunks are the blocks of core/blocks.h).
 //   Errors: Error(kInvalidArgument) naming the field for any value out of range (validate()), a
 //   photon count above kMaxMcPhotons included.
 #pragma once
 
 #include <cstdint>
 #include <vector>
+
+namespace appfab {
+class BlockExecutor;
+}
 
 namespace appfab::optics {
 
@@ -71,6 +76,9 @@ struct McOptions {
   int threads = 0;         // 0 = all hardware threads; results never depend on it
   double r_max_mm = 10.0;  // > 0
   int r_bins = 100;        // [1, 100000]
+  // Who traces the chunks: nullptr = this process's `threads` threads; an MPI executor (sdk/mpi) spreads
+  // them over the job's processes, `threads` each. Results never depend on it (core/blocks.h).
+  const BlockExecutor* executor = nullptr;
   void validate() const;
 };
 

@@ -58,6 +58,10 @@
 
 #include "appfab/optics/qd.h"
 
+namespace appfab {
+class BlockExecutor;
+}
+
 namespace appfab::optics {
 
 // 1 - 2 C1(1/eta): hemispherical Fresnel transmittance from outside (rho = R_esc / this).
@@ -68,6 +72,21 @@ struct RhoTableSpec {
   double u_min = -6, u_max = 0, u_step = 0.05;  // log10(1 - albedo)
   double v_min = -3, v_max = 5, v_step = 0.05;  // log10(optical thickness)
   int quadrature_points = 24;
+  void validate() const;
+};
+
+// How RhoTable::build runs (the table does not depend on it).
+//   executor: nullptr = this process's threads; an MPI executor spreads the albedo rows (the blocks of
+//     core/blocks.h) over the job's processes. threads: per process, 0 = all cores.
+//   checkpoint_path: when not empty, the rows finished so far are written there (atomically, by the lead
+//     process) after every wave of rows, and a build that finds the file resumes from it: the file
+//     (format appfab.rho_table_checkpoint, docs/formats.md) must name the same spec (eta, grid, quadrature)
+//     or the build stops with Error(kInvalidArgument) naming the file and the field that differs. The
+//     caller removes the file once the table is saved.
+struct RhoBuildOptions {
+  const BlockExecutor* executor = nullptr;
+  int threads = 0;
+  std::string checkpoint_path;
   void validate() const;
 };
 
@@ -82,6 +101,7 @@ class RhoTable {
   static RhoTable load(const std::string& path);
   // Computes every node with RteSolver (seconds); shows a Progress line.
   static RhoTable build(const RhoTableSpec& spec);
+  static RhoTable build(const RhoTableSpec& spec, const RhoBuildOptions& how);
   void save(const std::string& path, const std::string& command) const;  // atomic
   // A table from node values (row-major nu x nv, uniform grids u, v): validation and tests.
   static RhoTable from_nodes(double eta, std::vector<double> u, std::vector<double> v,
