@@ -58,3 +58,6 @@ add_subdirectory(geometry)
 add_subdirectory(host_tools)
 add_subdirectory(hil)
 add_subdirectory(tests)
+
+# cmake --install: libraries, headers, CMake package, pkg-config file, data (cmake/AppfabInstall.cmake).
+include(AppfabInstall)

@@ -102,6 +102,7 @@ if(APPFAB_MPI)
     add_test(NAME mpi_optics_table_np${_np} COMMAND ${_mpi_test} table ${_np})
   endforeach()
   add_test(NAME mpi_optics_mc_threads_np2 COMMAND ${_mpi_test} mc-threads 2)
+  add_test(NAME mpi_bench_validate_np2 COMMAND ${_mpi_test} study 2)
   add_test(NAME mpi_table_checkpoint_resume COMMAND ${_mpi_test} resume)
   add_test(NAME mpi_dead_rank COMMAND ${_mpi_test} dead-rank)
   get_property(_mpi_tests DIRECTORY PROPERTY TESTS)
@@ -110,3 +111,9 @@ if(APPFAB_MPI)
   set_tests_properties(${_mpi_tests} PROPERTIES TIMEOUT 300 LABELS mpi
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader,tcp")
 endif()
+
+# cmake --install into the build tree, then a find_package(appfab) and a pkg-config consumer of it.
+add_test(NAME sdk_install_consumers
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/consumer
+                 ${CMAKE_COMMAND} ${CMAKE_CXX_COMPILER})
+set_tests_properties(sdk_install_consumers PROPERTIES TIMEOUT 600 LABELS install)

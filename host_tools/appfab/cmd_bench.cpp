@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "appfab/core/blocks.h"
 #include "appfab/fit/validation.h"
 #include "appfab/io/atomic_file.h"
 #include "appfab/io/json_fields.h"
@@ -136,8 +137,8 @@ void register_bench(CLI::App& app, Globals&) {
   add_synth_options(validate, v_opts.synth);
   validate->callback([] {
     v_opts.local = !v_no_local;
-    OutputFiles written;  // a folder this run creates goes again should it fail
-    written.folder(v_out, "--out");
+    const BlockExecutor& executor = process_executor();  // this process, or the MPI job (--mpi)
+    v_opts.executor = &executor;
     const fit::StudyResult r = fit::run_study(fit::table_a3_pigments(), v_opts);
     char rho_weight[32];
     std::snprintf(rho_weight, sizeof rho_weight, "%g", v_opts.rho_weight);
@@ -147,9 +148,14 @@ void register_bench(CLI::App& app, Globals&) {
                           std::to_string(v_opts.local_options.max_iterations) + " --local-lm-iterations " +
                           std::to_string(v_opts.local_options.pigment_fit.max_iterations) + " --rho-weight " +
                           rho_weight + (v_no_local ? " --no-local" : "");
-    fit::write_study_report(r, v_opts, v_out, command);
-    written.commit();
-    std::cout << read_file(v_out + "/fit_validation.md");
+    executor.on_lead([&] {  // the lead process alone writes the report, once every block is in
+      OutputFiles written;  // a folder this run creates goes again should it fail
+      written.folder(v_out, "--out");
+      fit::write_study_report(r, v_opts, v_out, command);
+      written.commit();
+      std::cout << read_file(v_out + "/fit_validation.md");
+      return std::string();
+    });
   });
 }
 

@@ -16,8 +16,11 @@ std::string data_dir() {
   const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
   if (n > 0) {
     buf[n] = '\0';
-    return (std::filesystem::path(buf).parent_path().parent_path() / "share" / "appfab" / "data").string();
+    const auto beside = std::filesystem::path(buf).parent_path().parent_path() / "share" / "appfab" / "data";
+    if (std::filesystem::is_directory(beside)) return beside.string();
   }
+  // The library installed where it was configured to go (cmake --install; any program linking it).
+  if (std::filesystem::is_directory(APPFAB_INSTALL_DATA_DIR)) return APPFAB_INSTALL_DATA_DIR;
   return APPFAB_SOURCE_DATA_DIR;
 }
 

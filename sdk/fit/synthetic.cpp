@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <random>
 
+#include "appfab/core/blocks.h"
 #include "appfab/core/error.h"
 #include "appfab/core/progress.h"
 #include "appfab/optics/mc.h"
@@ -169,23 +170,33 @@ std::vector<DesignedSample> design_targets(const PigmentSet& s, int count, std::
 }
 
 Database synthesize_database(const PigmentSet& s, const std::vector<DesignedSample>& design,
-                             double thickness_mm, const SynthOptions& o) {
+                             double thickness_mm, const SynthOptions& o, const BlockExecutor* executor) {
   o.validate();
   Database db;
   db.components = s.components;
   db.base = s.base;
   Progress progress("synthesising database (MC)", design.size());
+  // One block per sample, its measurement as JSON (nlohmann writes doubles so that they read back
+  // exactly); a local run goes the same way, so both give the same database.
+  const std::vector<std::string> measured =
+      (executor ? *executor : local_executor())
+          .run(
+              design.size(), 1,
+              [&](std::size_t i) {
+                SynthOptions oi = o;
+                oi.seed = o.seed * 7919ULL + i;
+                const Measurement m = synthesize(s, s.concentration_vector(design[i].concentrations),
+                                                 thickness_mm, design[i].name, oi);
+                return nlohmann::json(m).dump();
+              },
+              &progress);
   for (std::size_t i = 0; i < design.size(); ++i) {
-    SynthOptions oi = o;
-    oi.seed = o.seed * 7919ULL + i;
     DatabaseSample ds;
     ds.name = design[i].name;
     ds.dilution_set = design[i].dilution_set;
     ds.concentrations = design[i].concentrations;
-    ds.measurement =
-        synthesize(s, s.concentration_vector(design[i].concentrations), thickness_mm, ds.name, oi);
+    ds.measurement = nlohmann::json::parse(measured[i]).get<Measurement>();
     db.samples.push_back(std::move(ds));
-    progress.advance();
   }
   progress.finish();
   db.provenance = {{"synthetic", {{"design", "spec §3.5.1 / §3.9.1"}, {"seed", o.seed}}}};

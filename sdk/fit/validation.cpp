@@ -7,8 +7,10 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <limits>
 #include <sstream>
 
+#include "appfab/core/blocks.h"
 #include "appfab/core/paths.h"
 #include "appfab/core/progress.h"
 #include "appfab/io/atomic_file.h"
@@ -36,6 +38,56 @@ std::string fmt(const char* f, double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, f, v);
   return buf;
+}
+
+// A target's outcome as JSON and back, bit-exact (nlohmann writes the shortest text that reads back to
+// the same double; a NaN, written as null, reads back as NaN).
+double number_of(const nlohmann::json& j) {
+  return j.is_null() ? std::numeric_limits<double>::quiet_NaN() : j.get<double>();
+}
+
+nlohmann::json distance_json(const Distance& d) { return {d.total, d.rho, d.shape}; }
+Distance distance_from_json(const nlohmann::json& j) {
+  return {number_of(j[0]), number_of(j[1]), number_of(j[2])};
+}
+
+nlohmann::json method_json(const MethodOutcome& m) {
+  return {{"recipe", m.recipe},
+          {"errors", {m.rho_error_measured, m.rho_error_exact, m.mfp_error}},
+          {"distance", distance_json(m.distance)},
+          {"predicted", distance_json(m.predicted)},
+          {"seconds", {m.seconds, m.cpu_seconds}}};
+}
+
+MethodOutcome method_from_json(const nlohmann::json& j) {
+  MethodOutcome m;
+  for (const auto& [k, v] : j["recipe"].items()) m.recipe[k] = number_of(v);
+  m.rho_error_measured = number_of(j["errors"][0]);
+  m.rho_error_exact = number_of(j["errors"][1]);
+  m.mfp_error = number_of(j["errors"][2]);
+  m.distance = distance_from_json(j["distance"]);
+  m.predicted = distance_from_json(j["predicted"]);
+  m.seconds = number_of(j["seconds"][0]);
+  m.cpu_seconds = number_of(j["seconds"][1]);
+  return m;
+}
+
+nlohmann::json outcome_json(const TargetOutcome& t) {
+  return {{"name", t.name},
+          {"truth", t.truth},
+          {"naive", method_json(t.naive)},
+          {"global", method_json(t.global)},
+          {"local", method_json(t.local)}};
+}
+
+TargetOutcome outcome_from_json(const nlohmann::json& j) {
+  TargetOutcome t;
+  t.name = j["name"].get<std::string>();
+  for (const auto& [k, v] : j["truth"].items()) t.truth[k] = number_of(v);
+  t.naive = method_from_json(j["naive"]);
+  t.global = method_from_json(j["global"]);
+  t.local = method_from_json(j["local"]);
+  return t;
 }
 
 }  // namespace
@@ -84,18 +136,24 @@ StudyResult run_study(const PigmentSet& truth, const StudyOptions& o) {
   // 1. The database and the targets, measured by MC.
   auto t0 = std::chrono::steady_clock::now();
   const auto design = design_database(truth);
-  const Database db = synthesize_database(truth, design, o.thickness_mm, o.synth);
+  const BlockExecutor& executor = o.executor ? *o.executor : local_executor();
+  const Database db = synthesize_database(truth, design, o.thickness_mm, o.synth, &executor);
   const auto target_design = design_targets(truth, o.targets, o.synth.seed + 17);
   std::vector<Measurement> targets;
   {
     Progress progress("synthesising targets (MC)", target_design.size());
-    for (std::size_t t = 0; t < target_design.size(); ++t) {
-      SynthOptions so = o.synth;
-      so.seed = o.synth.seed * 104729ULL + 1000 + t;
-      targets.push_back(synthesize(truth, truth.concentration_vector(target_design[t].concentrations),
-                                   o.thickness_mm, target_design[t].name, so));
-      progress.advance();
-    }
+    // One block per target (core/blocks.h), its measurement as JSON (doubles read back exactly).
+    const auto measured = executor.run(
+        target_design.size(), 1,
+        [&](std::size_t t) {
+          SynthOptions so = o.synth;
+          so.seed = o.synth.seed * 104729ULL + 1000 + t;
+          return nlohmann::json(synthesize(truth, truth.concentration_vector(target_design[t].concentrations),
+                                           o.thickness_mm, target_design[t].name, so))
+              .dump();
+        },
+        &progress);
+    for (const std::string& m : measured) targets.push_back(nlohmann::json::parse(m).get<Measurement>());
     progress.finish();
   }
   out.synth_seconds = seconds_since(t0);
@@ -110,8 +168,10 @@ StudyResult run_study(const PigmentSet& truth, const StudyOptions& o) {
   out.pigment_cpu_seconds = cpu_now() - pigment_cpu0;
 
   // 3. Recipes, replicas (true pigments, MC), errors.
+  // One block per target: its fits, recipes and replicas depend on the target and the estimated
+  // pigments alone, so any process can make them; the outcome travels as JSON (core/blocks.h).
   Progress progress("recipes and replicas", target_design.size());
-  for (std::size_t t = 0; t < targets.size(); ++t) {
+  auto one_target = [&](std::size_t t) {
     const Measurement& tm = targets[t];
     TargetOutcome to;
     to.name = tm.sample;
@@ -163,9 +223,10 @@ StudyResult run_study(const PigmentSet& truth, const StudyOptions& o) {
     to.naive = assess(naive, naive_seconds, naive_cpu, 1);
     to.global = assess(global, global_seconds, global_cpu, 2);
     if (o.local) to.local = assess(local, local_seconds, local_cpu, 3);
-    out.targets.push_back(std::move(to));
-    progress.advance();
-  }
+    return outcome_json(to).dump();
+  };
+  for (const std::string& to : executor.run(targets.size(), 1, one_target, &progress))
+    out.targets.push_back(outcome_from_json(nlohmann::json::parse(to)));
   progress.finish();
   out.total_seconds = seconds_since(study_t0);
   return out;

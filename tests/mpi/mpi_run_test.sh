@@ -4,6 +4,8 @@
 #   MODE mc NP         optics mc on NP processes (1 thread each) writes the same bytes as one process
 #   MODE mc-threads NP optics mc on NP processes of 2 threads each, the same bytes again
 #   MODE table NP      optics table build on NP processes, the same bytes as one process
+#   MODE study NP      bench validate (2 targets, few photons) on NP processes: the same plot bytes
+#                      and the same result tables (fit_validation.md less its timing lines)
 #   MODE resume        a table build killed after 5 rows leaves its checkpoint and no table; the rerun
 #                      on 2 processes resumes it and writes the same bytes; a checkpoint of another
 #                      index is refused, naming the field
@@ -30,6 +32,22 @@ case $mode in
     $appfab $table_args --threads 1 --out "$work/one/t.json" 2> /dev/null || fail "one-process table build"
     mpi "$np" $table_args --threads 1 --out "$work/mpi/t.json" 2> /dev/null || fail "table build on $np processes"
     cmp "$work/one/t.json" "$work/mpi/t.json" || fail "table build: $np processes differ from one process"
+    ;;
+  study)
+    study_args="-q bench validate --targets 2 --photons 3000 --local-rounds 1 --seed 5 --threads 1"
+    $appfab $study_args --out "$work/one/study" > /dev/null 2>&1 || fail "one-process bench validate"
+    mpi "$np" $study_args --out "$work/mpi/study" > /dev/null 2> "$work/err.txt" ||
+      fail "bench validate on $np processes: $(cat "$work/err.txt")"
+    cmp "$work/one/study/fit_validation.svg" "$work/mpi/study/fit_validation.svg" ||
+      fail "bench validate: the plot on $np processes differs"
+    # The results: the method table less its two timing columns, the per-target and pigment tables.
+    for d in one mpi; do
+      sed -n '/^| method/,/^$/p' "$work/$d/study/fit_validation.md" | cut -d'|' -f1-7 > "$work/$d/methods.txt"
+      sed -n '/^## Per target/,$p' "$work/$d/study/fit_validation.md" > "$work/$d/tables.txt"
+    done
+    [ -s "$work/one/methods.txt" ] && [ -s "$work/one/tables.txt" ] || fail "no result tables in fit_validation.md"
+    cmp "$work/one/methods.txt" "$work/mpi/methods.txt" || fail "bench validate: method table differs"
+    cmp "$work/one/tables.txt" "$work/mpi/tables.txt" || fail "bench validate: result tables differ"
     ;;
   resume)
     $appfab $table_args --threads 1 --out "$work/one/t.json" 2> /dev/null || fail "one-process table build"

@@ -2,7 +2,9 @@
 //
 // Contract
 //   data_dir() is, in order: $APPFAB_DATA_DIR when set; the source tree's data/ folder recorded at
-//   build time when it exists; <executable dir>/../share/appfab/data. data_path(rel) joins it with a
+//   build time when it exists; <executable dir>/../share/appfab/data when it exists (an installed
+//   appfab); <CMAKE_INSTALL_PREFIX>/share/appfab/data when it exists (a program linking the library
+//   installed where it was configured to go); else the source path. data_path(rel) joins it with a
 //   relative path and throws Error(kNotFound) naming both when the file does not exist.
 //   make_directories(path, what) creates the folder `path` and its parents (nothing when it exists);
 //   when it cannot (a parent is a file, /proc, no permission) it throws Error(kIo) naming `what` (the

@@ -27,6 +27,10 @@
 #include "appfab/fit/pigments.h"
 #include "appfab/io/measurement.h"
 
+namespace appfab {
+class BlockExecutor;
+}
+
 namespace appfab::fit {
 
 struct SynthOptions {
@@ -57,8 +61,11 @@ std::vector<DesignedSample> design_database(const PigmentSet& pigments);
 std::vector<DesignedSample> design_targets(const PigmentSet& pigments, int count, std::uint64_t seed);
 
 // Measures every designed sample with synthesize() (seeds derived from options.seed and the index)
-// into a Database; progress on stderr.
+// into a Database; progress on stderr. Each sample is one block of core/blocks.h: `executor`
+// (nullptr = this process, one sample after another) may spread them over an MPI job; the database
+// is the same bytes either way.
 Database synthesize_database(const PigmentSet& pigments, const std::vector<DesignedSample>& design,
-                             double thickness_mm, const SynthOptions& options);
+                             double thickness_mm, const SynthOptions& options,
+                             const BlockExecutor* executor = nullptr);
 
 }  // namespace appfab::fit

@@ -27,6 +27,10 @@
 #include "appfab/fit/mixture.h"
 #include "appfab/fit/synthetic.h"
 
+namespace appfab {
+class BlockExecutor;
+}
+
 namespace appfab::fit {
 
 struct StudyOptions {
@@ -39,6 +43,10 @@ struct StudyOptions {
   PigmentFitOptions pigment_fit;
   LocalOptions local_options;
   MixtureOptions mixture;
+  // Who makes the blocks (database samples, targets, then each target's recipes and replicas):
+  // nullptr = this process; an MPI executor (sdk/mpi) spreads them over a job. The study's results
+  // do not depend on it (core/blocks.h); its timings are each process's own.
+  const BlockExecutor* executor = nullptr;
   void validate() const;
 };
 

@@ -1,0 +1,10 @@
+# A project outside appfab that uses the installed SDK through its CMake package (tests/consumer/run.sh).
+cmake_minimum_required(VERSION 3.25)
+project(appfab_consumer LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+find_package(appfab 0.1 REQUIRED CONFIG)
+add_executable(rho_check rho_check.cpp)
+target_link_libraries(rho_check PRIVATE appfab::optics)
+message(STATUS "appfab ${appfab_VERSION} from ${appfab_DIR}, data in ${appfab_DATA_DIR}")
+file(WRITE ${CMAKE_BINARY_DIR}/data_dir.txt "${appfab_DATA_DIR}")
