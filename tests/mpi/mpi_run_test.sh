@@ -4,7 +4,7 @@
 #   MODE mc NP         optics mc on NP processes (1 thread each) writes the same bytes as one process
 #   MODE mc-threads NP optics mc on NP processes of 2 threads each, the same bytes again
 #   MODE table NP      optics table build on NP processes, the same bytes as one process
-#   MODE study NP      bench validate (2 targets, few photons) on NP processes: the same plot bytes
+#   MODE study NP      bench validate (2 targets, 10^4 photons, no local method) on NP processes: the same plot bytes
 #                      and the same result tables (fit_validation.md less its timing lines)
 #   MODE resume        a table build killed after 5 rows leaves its checkpoint and no table; the rerun
 #                      on 2 processes resumes it and writes the same bytes; a checkpoint of another
@@ -34,7 +34,7 @@ case $mode in
     cmp "$work/one/t.json" "$work/mpi/t.json" || fail "table build: $np processes differ from one process"
     ;;
   study)
-    study_args="-q bench validate --targets 2 --photons 3000 --local-rounds 1 --seed 5 --threads 1"
+    study_args="-q bench validate --targets 2 --photons 10000 --no-local --seed 5 --threads 1"
     $appfab $study_args --out "$work/one/study" > /dev/null 2>&1 || fail "one-process bench validate"
     mpi "$np" $study_args --out "$work/mpi/study" > /dev/null 2> "$work/err.txt" ||
       fail "bench validate on $np processes: $(cat "$work/err.txt")"
