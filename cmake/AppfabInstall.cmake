@@ -15,7 +15,7 @@ endif()
 set(_targets "")
 foreach(m IN LISTS APPFAB_INSTALL_MODULES)
   list(APPEND _targets appfab_${m})
-  install(DIRECTORY ${APPFAB_SDK_INCLUDE_DIR}/appfab/${m} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/appfab)
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/sdk/include/appfab/${m} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/appfab)
 endforeach()
 install(TARGETS ${_targets} EXPORT appfabTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(EXPORT appfabTargets NAMESPACE appfab:: FILE appfabTargets.cmake
@@ -38,6 +38,10 @@ set(_pc_libs "")
 foreach(m perceptual recipe fit camera optics color io core)
   string(APPEND _pc_libs " -lappfab_${m}")
 endforeach()
+string(APPEND _pc_libs " -lceres -lglog")
+if(APPFAB_SANITIZE)
+  string(APPEND _pc_libs " -fsanitize=address,undefined")  # the libraries were built with them
+endif()
 install(CODE "
   set(_prefix \"\${CMAKE_INSTALL_PREFIX}\")
   file(WRITE \"\${CMAKE_BINARY_DIR}/package/appfab.pc.tmp\"
@@ -51,7 +55,7 @@ Description: appfab SDK: optics (Monte Carlo, rho table, quantized diffusion), f
 Version: ${PROJECT_VERSION}
 Requires: eigen3 nlohmann_json libpng OpenEXR
 Cflags: -I\\\${includedir} -std=c++20
-Libs: -L\\\${libdir}${_pc_libs} -lceres -lglog -pthread
+Libs: -L\\\${libdir}${_pc_libs} -pthread
 \")
   file(INSTALL \"\${CMAKE_BINARY_DIR}/package/appfab.pc.tmp\" DESTINATION \"\${_prefix}/${CMAKE_INSTALL_LIBDIR}/pkgconfig\"
        RENAME appfab.pc)
