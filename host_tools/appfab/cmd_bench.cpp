@@ -139,6 +139,11 @@ void register_bench(CLI::App& app, Globals&) {
     v_opts.local = !v_no_local;
     const BlockExecutor& executor = process_executor();  // this process, or the MPI job (--mpi)
     v_opts.executor = &executor;
+    OutputFiles written;  // a folder this run creates goes again should it fail (the lead's alone)
+    executor.on_lead([&] {
+      written.folder(v_out, "--out");
+      return std::string();
+    });
     const fit::StudyResult r = fit::run_study(fit::table_a3_pigments(), v_opts);
     char rho_weight[32];
     std::snprintf(rho_weight, sizeof rho_weight, "%g", v_opts.rho_weight);
@@ -149,8 +154,6 @@ void register_bench(CLI::App& app, Globals&) {
                           std::to_string(v_opts.local_options.pigment_fit.max_iterations) + " --rho-weight " +
                           rho_weight + (v_no_local ? " --no-local" : "");
     executor.on_lead([&] {  // the lead process alone writes the report, once every block is in
-      OutputFiles written;  // a folder this run creates goes again should it fail
-      written.folder(v_out, "--out");
       fit::write_study_report(r, v_opts, v_out, command);
       written.commit();
       std::cout << read_file(v_out + "/fit_validation.md");
