@@ -109,7 +109,7 @@ if(APPFAB_MPI)
   list(FILTER _mpi_tests INCLUDE REGEX "^mpi_")
   # mpirun refuses root unless told (CI runs as root); no tight timeouts on a loaded machine.
   set_tests_properties(${_mpi_tests} PROPERTIES TIMEOUT 300 LABELS mpi
-    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader,tcp")
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader,tcp;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/mpi/lsan.supp")
 endif()
 
 # cmake --install into the build tree, then a find_package(appfab) and a pkg-config consumer of it.
