@@ -59,3 +59,6 @@ add_subdirectory(host_tools)
 include(AppfabPython)  # sdk/python: the bindings, when pybind11 and numpy are found (docs/python.md)
 add_subdirectory(hil)
 add_subdirectory(tests)
+
+# cmake --install: libraries, headers, CMake package, pkg-config file, data (cmake/AppfabInstall.cmake).
+include(AppfabInstall)

@@ -101,3 +101,27 @@ add_test(NAME export_scene_cli
 set_tests_properties(export_scene_cli PROPERTIES TIMEOUT 300 LABELS python ENVIRONMENT "APPFAB=$<TARGET_FILE:appfab>")
 # The appearance editor's page in Chromium (tests/editor, node --test + playwright-core).
 add_subdirectory(editor)
+# MPI runs (docs/mpi.md): byte-identical to one process on 1-3 processes, checkpoint/resume, a dead
+# rank. Registered only when MPI was found (the configure log says which).
+if(APPFAB_MPI)
+  set(_mpi_test ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_run_test.sh $<TARGET_FILE:appfab> ${MPIEXEC_EXECUTABLE})
+  foreach(_np 1 2 3)
+    add_test(NAME mpi_optics_mc_np${_np} COMMAND ${_mpi_test} mc ${_np})
+    add_test(NAME mpi_optics_table_np${_np} COMMAND ${_mpi_test} table ${_np})
+  endforeach()
+  add_test(NAME mpi_optics_mc_threads_np2 COMMAND ${_mpi_test} mc-threads 2)
+  add_test(NAME mpi_bench_validate_np2 COMMAND ${_mpi_test} study 2)
+  add_test(NAME mpi_table_checkpoint_resume COMMAND ${_mpi_test} resume)
+  add_test(NAME mpi_dead_rank COMMAND ${_mpi_test} dead-rank)
+  get_property(_mpi_tests DIRECTORY PROPERTY TESTS)
+  list(FILTER _mpi_tests INCLUDE REGEX "^mpi_")
+  # mpirun refuses root unless told (CI runs as root); no tight timeouts on a loaded machine.
+  set_tests_properties(${_mpi_tests} PROPERTIES TIMEOUT 300 LABELS mpi
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader,tcp;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/mpi/lsan.supp")
+endif()
+
+# cmake --install into the build tree, then a find_package(appfab) and a pkg-config consumer of it.
+add_test(NAME sdk_install_consumers
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/consumer
+                 ${CMAKE_COMMAND} ${CMAKE_CXX_COMPILER})
+set_tests_properties(sdk_install_consumers PROPERTIES TIMEOUT 600 LABELS install)

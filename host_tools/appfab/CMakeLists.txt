@@ -55,3 +55,8 @@ target_link_libraries(appfab PRIVATE appfab::scene appfab::mesh)
 # editor (spec §3.7, docs/editor.md): the appearance editor's web page and its server.
 target_sources(appfab PRIVATE cmd_editor.cpp)
 target_link_libraries(appfab PRIVATE appfab::editor_server)
+# --mpi on optics mc, optics table build and bench validate (docs/mpi.md), when MPI was found.
+if(TARGET appfab::mpi)
+  target_sources(appfab PRIVATE cmd_mpi.cpp)
+  target_link_libraries(appfab PRIVATE appfab::mpi)
+endif()
