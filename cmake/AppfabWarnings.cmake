@@ -21,6 +21,9 @@ function(appfab_add_test name)
   add_executable(${name} ${T_SOURCES})
   appfab_target_defaults(${name})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  # Build time: a test file's cost is mostly its headers (GoogleTest, JSON, Eigen), so a test
+  # executable's files are compiled in unity batches (their helpers must not clash by name).
+  set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()

@@ -48,3 +48,8 @@ target_link_libraries(appfab PRIVATE appfab::perceptual)
 
 # glog (Ceres' logger): main() keeps it quiet below FATAL; the fitters report failures as appfab::Error.
 target_link_libraries(appfab PRIVATE glog::glog)
+
+# Build time: every noun file includes CLI11 (header-only, ~8 s of code generation per file at -O3),
+# so the noun files are compiled in unity batches; each keeps its helpers in an anonymous namespace
+# with names that do not clash.
+set_target_properties(appfab PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 6)

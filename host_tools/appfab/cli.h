@@ -34,5 +34,6 @@ void print_json(const nlohmann::json& doc);
 
 #define APPFAB_CLI_CONCAT2(a, b) a##b
 #define APPFAB_CLI_CONCAT(a, b) APPFAB_CLI_CONCAT2(a, b)
-#define APPFAB_CLI_COMMAND(order, fn) \
-  static const ::appfab::cli::CommandRegistration APPFAB_CLI_CONCAT(appfab_cli_reg_, __LINE__)(order, #fn, fn)
+#define APPFAB_CLI_COMMAND(order, fn)                                                                    \
+  static const ::appfab::cli::CommandRegistration APPFAB_CLI_CONCAT(appfab_cli_reg_, __COUNTER__)(order, \
+                                                                                                  #fn, fn)

@@ -141,7 +141,7 @@ void write_spectrum_plot(const std::string& path, const ColourResult& r) {
 }
 
 // The report on stdout / as JSON, and the files in --out.
-void report(const ColourResult& r, const std::string& out_dir, bool json) {
+void report(const ColourResult& r, const std::string& out_dir, bool as_json) {
   std::vector<std::string> files;
   OutputFiles written;
   if (!out_dir.empty()) {
@@ -152,7 +152,7 @@ void report(const ColourResult& r, const std::string& out_dir, bool json) {
     files = {swatch, plot};
   }
   written.commit();
-  if (json) {
+  if (as_json) {
     print_json(to_json(r, files));
     return;
   }
@@ -215,7 +215,7 @@ void register_color(CLI::App& app, Globals&) {
   auto* color_cmd = app.add_subcommand("color", "Colour (CIELAB, sRGB) of a measurement or a recipe; ΔE");
   color_cmd->require_subcommand(1);
   static std::string illuminant = "D65", geometry, out;
-  static bool json = false;
+  static bool as_json = false;
   auto common = [](CLI::App* sub) {
     sub->add_option("--illuminant", illuminant, "Illuminant: " + color::illuminant_names())
         ->capture_default_str();
@@ -223,7 +223,7 @@ void register_color(CLI::App& app, Globals&) {
         "--geometry", geometry,
         "Device geometry whose LED spectra give the band responses (default: Gaussian bands)"));
     writes_folder(sub->add_option("--out", out, "Folder for swatch.png and spectrum.svg"));
-    add_json_flag(sub, json);
+    add_json_flag(sub, as_json);
   };
 
   auto* m = color_cmd->add_subcommand("measurement", "Colour of a measurement's band reflectances ρ̄");
@@ -234,7 +234,7 @@ void register_color(CLI::App& app, Globals&) {
     const Measurement meas = read_measurement(measurement_path);
     std::vector<double> rho;
     for (const auto& b : meas.bands) rho.push_back(b.rho);
-    report(colour_of(meas.sample, meas.band_centres_nm(), rho, meas.eta, illuminant, geometry), out, json);
+    report(colour_of(meas.sample, meas.band_centres_nm(), rho, meas.eta, illuminant, geometry), out, as_json);
   });
 
   auto* r = color_cmd->add_subcommand("recipe", "Colour of a recipe, P_Lab(c, d) of spec §3.7.1");
@@ -261,7 +261,7 @@ void register_color(CLI::App& app, Globals&) {
     const std::vector<double> rho = cm.rho(pigments.concentration_vector(rc.concentrations), rc.thickness_mm);
     report(colour_of(rc.name.empty() ? recipe_path : rc.name, pigments.band_centres_nm, rho, n, illuminant,
                      geometry),
-           out, json);
+           out, as_json);
   });
 
   auto* d =

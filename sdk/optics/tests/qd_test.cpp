@@ -17,7 +17,7 @@
 namespace appfab::optics {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kUnbounded = std::numeric_limits<double>::infinity();
 
 struct Medium {
   double alpha, sigma_t, eta;
@@ -65,7 +65,7 @@ double dipole_total(const Medium& m) {
 TEST(QuantizedDiffusion, SemiInfiniteTotalMatchesClosedForm) {
   for (const Medium m : {Medium{0.990099, 1.01, 1.4}, Medium{0.9, 1.0, 1.41}, Medium{0.99999, 2.0, 1.41},
                          Medium{0.5, 3.0, 1.41}, Medium{0.999, 0.5, 1.0}}) {
-    const double qd = qd_total(m.alpha, m.sigma_t, m.eta, kInf);
+    const double qd = qd_total(m.alpha, m.sigma_t, m.eta, kUnbounded);
     EXPECT_NEAR(qd / dipole_total(m) - 1, 0, 5e-4) << m.alpha << " " << m.sigma_t << " " << m.eta;
   }
 }
@@ -73,14 +73,15 @@ TEST(QuantizedDiffusion, SemiInfiniteTotalMatchesClosedForm) {
 TEST(QuantizedDiffusion, SemiInfiniteProfileMatchesExtendedSourceDipole) {
   const Medium m1{0.990099, 1.01, 1.4};  // note §4.1 medium, sigma_tr = 0.173/mm
   const std::vector<double> r1 = {0.2, 1.0, 5.0, 10.0, 20.0};
-  const std::vector<double> qd1 = qd_profile(m1.alpha, m1.sigma_t, m1.eta, kInf, r1);
+  const std::vector<double> qd1 = qd_profile(m1.alpha, m1.sigma_t, m1.eta, kUnbounded, r1);
   for (std::size_t i = 0; i < r1.size(); ++i) {
     EXPECT_NEAR(qd1[i] / dipole_reference(m1, r1[i]) - 1, 0, 1e-3) << "r = " << r1[i];
-    EXPECT_NEAR(qd_profile(m1.alpha, m1.sigma_t, m1.eta, kInf, r1[i]), qd1[i], 1e-15 * qd1[i]);
+    EXPECT_NEAR(qd_profile(m1.alpha, m1.sigma_t, m1.eta, kUnbounded, r1[i]), qd1[i], 1e-15 * qd1[i]);
   }
   const Medium m2{0.9, 1.0, 1.41};  // sigma_tr = 0.52/mm; fitting range up to sigma_tr r ~ 5
   for (double r : {0.5, 1.0, 3.0, 6.0}) {
-    EXPECT_NEAR(qd_profile(m2.alpha, m2.sigma_t, m2.eta, kInf, r) / dipole_reference(m2, r) - 1, 0, 2e-3)
+    EXPECT_NEAR(qd_profile(m2.alpha, m2.sigma_t, m2.eta, kUnbounded, r) / dipole_reference(m2, r) - 1, 0,
+                2e-3)
         << "r = " << r;
   }
 }
@@ -94,10 +95,10 @@ TEST(QuantizedDiffusion, SlabTotalsMatchOneDimensionalExactSolution) {
     EXPECT_NEAR(r / exact[i] - 1, 0, 1e-3) << "d = " << d[i];
   }
   // A thick slab converges to the semi-infinite medium.
-  const double thick = qd_total(0.9, 1.0, 1.41, 200.0), inf = qd_total(0.9, 1.0, 1.41, kInf);
+  const double thick = qd_total(0.9, 1.0, 1.41, 200.0), inf = qd_total(0.9, 1.0, 1.41, kUnbounded);
   EXPECT_NEAR(thick / inf - 1, 0, 1e-6);
   const double p_thick = qd_profile(0.9, 1.0, 1.41, 200.0, 2.0),
-               p_inf = qd_profile(0.9, 1.0, 1.41, kInf, 2.0);
+               p_inf = qd_profile(0.9, 1.0, 1.41, kUnbounded, 2.0);
   EXPECT_NEAR(p_thick / p_inf - 1, 0, 1e-6);
   // Thinner slabs reflect less, and the profile stays positive.
   EXPECT_LT(qd_total(0.99, 1.0, 1.41, 1.0), qd_total(0.99, 1.0, 1.41, 2.0));
@@ -106,7 +107,7 @@ TEST(QuantizedDiffusion, SlabTotalsMatchOneDimensionalExactSolution) {
 
 TEST(QuantizedDiffusion, JetDerivativesMatchCentralDifferences) {
   using J = ceres::Jet<double, 2>;
-  for (double d : {kInf, 1.5}) {
+  for (double d : {kUnbounded, 1.5}) {
     for (double r : {0.5, 3.0}) {
       const double a0 = 0.98, s0 = 1.3, h = 1e-6;
       const J R = qd_profile(J(a0, 0), J(s0, 1), 1.41, d, r);
@@ -146,7 +147,7 @@ TEST(QuantizedDiffusion, FastPathMatchesReferenceOverTheParameterGrid) {
   int cases = 0;
   for (double alpha : {0.9, 0.99, 0.999, 0.9999, 0.99999}) {
     for (double st : {1.0, 10.0, 100.0, 2000.0}) {
-      for (double d : {0.5, 2.0, 5.0, 30.0, kInf}) {
+      for (double d : {0.5, 2.0, 5.0, 30.0, kUnbounded}) {
         const QdGaussians<J> fast = qd_gaussians(J(alpha, 0), J(st, 1), 1.41, d);
         const QdGaussians<J> ref = reference::qd_gaussians_reference(J(alpha, 0), J(st, 1), 1.41, d);
         ASSERT_EQ(fast.weight.size(), ref.weight.size());
@@ -201,7 +202,7 @@ void expect_jet_size_matches_reference(double d) {
 TEST(QuantizedDiffusion, OtherJetSizesMatchReference) {
   expect_jet_size_matches_reference<3>(5.0);
   expect_jet_size_matches_reference<6>(5.0);
-  expect_jet_size_matches_reference<6>(kInf);
+  expect_jet_size_matches_reference<6>(kUnbounded);
 }
 
 TEST(QuantizedDiffusion, CodyErfcxMatchesTheContinuedFraction) {
@@ -279,13 +280,13 @@ TEST(QuantizedDiffusion, DiskSourceMatchesBruteForceAverageOverTheDisk) {
 }
 
 TEST(QuantizedDiffusion, RejectsBadParameters) {
-  EXPECT_THROW(qd_profile(1.0, 1.0, 1.41, kInf, 1.0), Error);
-  EXPECT_THROW(qd_profile(0.0, 1.0, 1.41, kInf, 1.0), Error);
-  EXPECT_THROW(qd_profile(0.9, -1.0, 1.41, kInf, 1.0), Error);
+  EXPECT_THROW(qd_profile(1.0, 1.0, 1.41, kUnbounded, 1.0), Error);
+  EXPECT_THROW(qd_profile(0.0, 1.0, 1.41, kUnbounded, 1.0), Error);
+  EXPECT_THROW(qd_profile(0.9, -1.0, 1.41, kUnbounded, 1.0), Error);
   EXPECT_THROW(qd_profile(0.9, 1.0, 1.41, 0.0, 1.0), Error);
-  EXPECT_THROW(qd_profile(0.9, 1.0, 0.0, kInf, 1.0), Error);
+  EXPECT_THROW(qd_profile(0.9, 1.0, 0.0, kUnbounded, 1.0), Error);
   const std::vector<double> bad_r = {1.0, -2.0};
-  EXPECT_THROW(qd_profile(0.9, 1.0, 1.41, kInf, bad_r), Error);
+  EXPECT_THROW(qd_profile(0.9, 1.0, 1.41, kUnbounded, bad_r), Error);
   const std::vector<double> nan_r = {1.0, 2.0, 3.0, std::nan("")};
   EXPECT_THROW(qd_profile(0.9, 1.0, 1.41, 5.0, nan_r), Error);
 }

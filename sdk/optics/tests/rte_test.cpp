@@ -11,7 +11,7 @@
 namespace appfab::optics {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kSemiInfinite = std::numeric_limits<double>::infinity();
 
 TEST(RteSlab, ReproducesVanDeHulstMatchedSlab) {
   // n = 1, a = 0.9, g = 0.75, tau = 2: R_d = 0.09739, T_t = 0.66096 (van de Hulst 1980, via Prahl 1995).
@@ -35,7 +35,7 @@ TEST(RteSlab, ReproducesAddingDoublingSemiInfiniteWithFresnel) {
   m.eta = 1.4;
   m.quadrature_points = 64;
   const double r_sp = std::pow(0.4 / 2.4, 2);
-  const RteResult r = RteSolver(m).solve(kInf);
+  const RteResult r = RteSolver(m).solve(kSemiInfinite);
   EXPECT_NEAR(r.diffuse_reflectance * (1 - r_sp), 0.60399, 3e-4);
 }
 
@@ -48,13 +48,14 @@ TEST(RteSlab, ConvergesInQuadratureAndThickness) {
     const RteSolver s24(m);
     m.quadrature_points = 48;
     const RteSolver s48(m);
-    for (double tau : {0.01, 1.0, 30.0, kInf}) {
+    for (double tau : {0.01, 1.0, 30.0, kSemiInfinite}) {
       const double r24 = s24.solve(tau).diffuse_reflectance, r48 = s48.solve(tau).diffuse_reflectance;
       EXPECT_NEAR(r24 / r48 - 1, 0, 2e-6) << "a = " << a << " tau = " << tau;
     }
     // A thick enough slab equals the semi-infinite medium.
     const double thick = 40 / std::sqrt(3 * (1 - a));
-    EXPECT_NEAR(s24.solve(thick).diffuse_reflectance / s24.solve(kInf).diffuse_reflectance - 1, 0, 1e-9);
+    EXPECT_NEAR(s24.solve(thick).diffuse_reflectance / s24.solve(kSemiInfinite).diffuse_reflectance - 1, 0,
+                1e-9);
   }
 }
 
@@ -74,7 +75,7 @@ TEST(RteSlab, ConservesEnergyWithoutAbsorptionLimit) {
 
 TEST(RteSlab, AgreesWithMonteCarloOnMismatchedSlabs) {
   // Independent check of both engines: the same medium, kInside source, n = 1.5 in air, g = 0.
-  for (double tau : {1.0, kInf}) {
+  for (double tau : {1.0, kSemiInfinite}) {
     RteMedium m;
     m.albedo = 0.9;
     m.eta = 1.5;
