@@ -60,3 +60,7 @@ if(TARGET appfab::mpi)
   target_sources(appfab PRIVATE cmd_mpi.cpp)
   target_link_libraries(appfab PRIVATE appfab::mpi)
 endif()
+# Build time: every noun file includes CLI11 (header-only, ~8 s of code generation per file at -O3),
+# so the noun files are compiled in unity batches; each keeps its helpers in an anonymous namespace
+# with names that do not clash.
+set_target_properties(appfab PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 6)
