@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <string>
 #include <thread>
 #include <tuple>
 
@@ -23,6 +24,8 @@ void MatchingOptions::validate() const {
   require(keep >= 1 && keep <= 1024, "keep", keep, "must be in [1, 1024]");
   require(std::isfinite(accept_mse) && accept_mse >= 0, "accept_mse", accept_mse, "must be >= 0");
   require(threads >= 0 && threads <= 1024, "threads", threads, "must be in [0, 1024]");
+  require(std::isfinite(window_dx_mm), "window_dx_mm", window_dx_mm, "must be finite");
+  require(std::isfinite(window_dy_mm), "window_dy_mm", window_dy_mm, "must be finite");
 }
 
 namespace {
@@ -128,10 +131,37 @@ ImageF resample_area(const ImageF& in, double x0_px, double y0_px, double pitch_
 
 MatchResult match_facets(const LensSetup& setup, const ImageF& source, const ImageF& target,
                          const MatchingOptions& options) {
+  return match_pairs(setup, {{&source, &target}}, options);
+}
+
+MatchResult match_pairs(const LensSetup& setup, const std::vector<MatchPair>& pairs,
+                        const MatchingOptions& options) {
   setup.validate();
   options.validate();
-  require(!source.empty() && source.channels == 1, "match_facets: the source must be a non-empty gray image");
-  require(!target.empty() && target.channels == 1, "match_facets: the target must be a non-empty gray image");
+  require(!pairs.empty(), "match_pairs: at least one source/target pair is needed");
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    std::string pk;
+    if (pairs.size() > 1) pk.append(1, ' ').append(std::to_string(k));
+    require(pairs[k].source && !pairs[k].source->empty() && pairs[k].source->channels == 1,
+            "match_facets: the source" + pk + " must be a non-empty gray image");
+    require(pairs[k].target && !pairs[k].target->empty() && pairs[k].target->channels == 1,
+            "match_facets: the target" + pk + " must be a non-empty gray image");
+    // §4.3.6: every pair is scored at the same patch position, so all sources lie the same way
+    // under the lens and all targets are cut into the same tiles.
+    const ImageF &s0 = *pairs[0].source, &t0 = *pairs[0].target, &s = *pairs[k].source, &t = *pairs[k].target;
+    if (s.width != s0.width || s.height != s0.height)
+      throw Error(ErrorCode::kInvalidArgument,
+                  "source" + pk + ": " + std::to_string(s.width) + "x" + std::to_string(s.height) +
+                      " differs from source 0 (" + std::to_string(s0.width) + "x" +
+                      std::to_string(s0.height) + "): every source of one lens must have the same size");
+    if (t.width != t0.width || t.height != t0.height)
+      throw Error(ErrorCode::kInvalidArgument,
+                  "target" + pk + ": " + std::to_string(t.width) + "x" + std::to_string(t.height) +
+                      " differs from target 0 (" + std::to_string(t0.width) + "x" +
+                      std::to_string(t0.height) + "): every target of one lens must have the same size");
+  }
+  const ImageF& source = *pairs[0].source;
+  const ImageF& target = *pairs[0].target;
   const int n = setup.facets;
   require(target.width >= n && target.height >= n, "target width", target.width,
           "must be at least the facet count N");
@@ -140,8 +170,11 @@ MatchResult match_facets(const LensSetup& setup, const ImageF& source, const Ima
   const int p = options.tile_px > 0 ? options.tile_px : std::clamp(target.width / n, 1, 16);
   result.tile_px = p;
   const int tp = n * p;
-  result.target = resample_area(target, 0, 0, static_cast<double>(target.width) / tp,
-                                static_cast<double>(target.height) / tp, tp, tp);
+  const std::size_t np = pairs.size();
+  for (const MatchPair& pair : pairs)
+    result.targets.push_back(resample_area(*pair.target, 0, 0, static_cast<double>(target.width) / tp,
+                                           static_cast<double>(target.height) / tp, tp, tp));
+  result.target = result.targets[0];
 
   const SourcePlacement place = place_source(setup, source.width, source.height);
   const double facet_mm = setup.facet_mm();
@@ -149,17 +182,19 @@ MatchResult match_facets(const LensSetup& setup, const ImageF& source, const Ima
   const double m_px = setup.search_fraction * source.width;  // the search window m, source pixels
   const double lambda = static_cast<double>(p) * p * p * p * options.smoothing_weight;  // |P|²·w
 
-  std::vector<ScaledSource> scaled(options.scales.size());
+  // scaled[k·np + pair]: scale k of the pair's source (all sources share the geometry).
+  std::vector<ScaledSource> scaled(options.scales.size() * np);
   for (std::size_t k = 0; k < scaled.size(); ++k) {
     ScaledSource& ss = scaled[k];
-    ss.scale = options.scales[k];
+    ss.scale = options.scales[k / np];
     ss.pitch_mm = facet_mm * ss.scale / p;
     ss.radius = static_cast<int>(std::floor(half_window_mm / ss.pitch_mm));
     ss.pad = ss.radius + p + kBlock + 1;  // room for the kernel's last register block
     const double pitch_px = ss.pitch_mm / place.pitch_mm;
     const int w = static_cast<int>(std::ceil(place.width_mm() / ss.pitch_mm)) + 2 * ss.pad;
     const int h = static_cast<int>(std::ceil(place.height_mm() / ss.pitch_mm)) + 2 * ss.pad;
-    ss.img = resample_area(source, -ss.pad * pitch_px, -ss.pad * pitch_px, pitch_px, pitch_px, w, h, 0.0f);
+    ss.img = resample_area(*pairs[k % np].source, -ss.pad * pitch_px, -ss.pad * pitch_px, pitch_px, pitch_px,
+                           w, h, 0.0f);
     ss.sat.assign(static_cast<std::size_t>(w + 1) * (h + 1), 0.0);
     for (int v = 0; v < h; ++v) {
       double row = 0;
@@ -177,33 +212,42 @@ MatchResult match_facets(const LensSetup& setup, const ImageF& source, const Ima
   std::atomic<std::uint64_t> evaluated{0};
   Progress progress("lens: facet-patch matching", static_cast<std::uint64_t>(n) * n);
   auto worker = [&]() {
-    std::vector<float> tile(static_cast<std::size_t>(p) * p), acc, row;
-    std::vector<double> rx2;
+    std::vector<float> tile(static_cast<std::size_t>(p) * p * np), acc, row, row_k;
+    std::vector<double> rx2, t_sq(np);
     std::vector<Candidate> heap;
     for (int f; (f = next.fetch_add(1)) < n * n;) {
       const int i = f % n, j = f / n;
-      double t_sq = 0;
-      for (int r = 0; r < p; ++r)
-        for (int c = 0; c < p; ++c) {
-          const float v = result.target.data[static_cast<std::size_t>(j * p + r) * tp + i * p + c];
-          tile[r * p + c] = v;
-          t_sq += static_cast<double>(v) * v;
-        }
-      const double xc = (i + 0.5) * facet_mm, yc = setup.lens_mm - (j + 0.5) * facet_mm;
+      for (std::size_t k = 0; k < np; ++k) {
+        t_sq[k] = 0;
+        for (int r = 0; r < p; ++r)
+          for (int c = 0; c < p; ++c) {
+            const float v = result.targets[k].data[static_cast<std::size_t>(j * p + r) * tp + i * p + c];
+            tile[k * p * p + r * p + c] = v;
+            t_sq[k] += static_cast<double>(v) * v;
+          }
+      }
+      // The window centre: the facet centre moved by window_d{x,y}_mm (an eye off the lens axis).
+      const double xc = (i + 0.5) * facet_mm + options.window_dx_mm,
+                   yc = setup.lens_mm - (j + 0.5) * facet_mm + options.window_dy_mm;
       heap.clear();
       std::uint64_t count = 0;
-      for (std::size_t si = 0; si < scaled.size(); ++si) {
-        const ScaledSource& ss = scaled[si];
+      for (std::size_t si = 0; si < options.scales.size(); ++si) {
+        const ScaledSource& ss = scaled[si * np];
         const double cu = (xc - place.x0_mm) / ss.pitch_mm + ss.pad - 0.5;
         const double cv = (place.y_top_mm - yc) / ss.pitch_mm + ss.pad - 0.5;
         const int u0 = static_cast<int>(std::lround(cu - 0.5 * (p - 1)));
         const int v0 = static_cast<int>(std::lround(cv - 0.5 * (p - 1)));
         const int rad = ss.radius, wx = 2 * rad + 1, wxp = (wx + kBlock - 1) / kBlock * kBlock;
-        acc.resize(static_cast<std::size_t>(wxp) * wx);
+        const std::size_t acc_size = static_cast<std::size_t>(wxp) * wx;
+        acc.resize(acc_size * np);
         row.resize(static_cast<std::size_t>(wx));
-        const float* src =
-            ss.img.data.data() + static_cast<std::ptrdiff_t>(v0 - rad) * ss.img.width + (u0 - rad);
-        correlate(tile.data(), p, src, ss.img.width, wxp, wx, acc.data());
+        row_k.resize(static_cast<std::size_t>(wx));
+        for (std::size_t k = 0; k < np; ++k) {
+          const ScaledSource& sk = scaled[si * np + k];
+          const float* src =
+              sk.img.data.data() + static_cast<std::ptrdiff_t>(v0 - rad) * sk.img.width + (u0 - rad);
+          correlate(tile.data() + k * p * p, p, src, sk.img.width, wxp, wx, acc.data() + k * acc_size);
+        }
         // Patch centre of offset (dx, dy): q = c0 + (dx, −dy)·pitch; R in source pixels (M_s).
         const double qx0 = place.x0_mm + (u0 + 0.5 * (p - 1) - ss.pad + 0.5) * ss.pitch_mm;
         const double qy0 = place.y_top_mm - (v0 + 0.5 * (p - 1) - ss.pad + 0.5) * ss.pitch_mm;
@@ -216,12 +260,18 @@ MatchResult match_facets(const LensSetup& setup, const ImageF& source, const Ima
         for (int dy = -rad; dy <= rad; ++dy) {
           const double ry = (qy0 - dy * ss.pitch_mm - yc) / place.pitch_mm;
           const double m2r = m_px * m_px - ry * ry;
-          const double* sat_top = ss.sat.data() + static_cast<std::size_t>(v0 + dy) * w1 + (u0 - rad);
-          const double* sat_bot = ss.sat.data() + static_cast<std::size_t>(v0 + dy + p) * w1 + (u0 - rad);
-          const float* arow = acc.data() + static_cast<std::size_t>(dy + rad) * wxp;
-          score_row(wx, p, t_sq, m2r, 1.0 / (m_px * m_px), lambda, rx2.data(), sat_top, sat_bot, arow,
-                    row.data());
-          count += static_cast<std::uint64_t>(wx);
+          // §4.3.6: M summed over the pairs; the smoothing term M_s once (it depends on R only).
+          for (std::size_t k = 0; k < np; ++k) {
+            const ScaledSource& sk = scaled[si * np + k];
+            const double* sat_top = sk.sat.data() + static_cast<std::size_t>(v0 + dy) * w1 + (u0 - rad);
+            const double* sat_bot = sk.sat.data() + static_cast<std::size_t>(v0 + dy + p) * w1 + (u0 - rad);
+            const float* arow = acc.data() + k * acc_size + static_cast<std::size_t>(dy + rad) * wxp;
+            score_row(wx, p, t_sq[k], m2r, 1.0 / (m_px * m_px), k == 0 ? lambda : 0.0, rx2.data(), sat_top,
+                      sat_bot, arow, k == 0 ? row.data() : row_k.data());
+            if (k > 0)
+              for (int x = 0; x < wx; ++x) row[x] += row_k[x];
+          }
+          count += static_cast<std::uint64_t>(wx) * np;
           for (int k = 0; k < wx; ++k) {
             if (static_cast<int>(heap.size()) == options.keep && !(row[k] <= heap.front().score)) continue;
             const Candidate cand{row[k], static_cast<int>(si), dy, k - rad};
@@ -238,10 +288,10 @@ MatchResult match_facets(const LensSetup& setup, const ImageF& source, const Ima
       }
       std::sort(heap.begin(), heap.end());
       auto& list = result.lists[static_cast<std::size_t>(f)];
-      const double limit = heap.empty() ? 0 : heap.front().score + options.accept_mse * p * p;
+      const double limit = heap.empty() ? 0 : heap.front().score + options.accept_mse * p * p * np;
       for (const Candidate& c : heap) {
         if (c.score > limit) break;
-        const ScaledSource& ss = scaled[static_cast<std::size_t>(c.scale_index)];
+        const ScaledSource& ss = scaled[static_cast<std::size_t>(c.scale_index) * np];
         const double cu = (xc - place.x0_mm) / ss.pitch_mm + ss.pad - 0.5;
         const double cv = (place.y_top_mm - yc) / ss.pitch_mm + ss.pad - 0.5;
         const int u0 = static_cast<int>(std::lround(cu - 0.5 * (p - 1)));

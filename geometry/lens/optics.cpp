@@ -92,7 +92,7 @@ bool trace_to_source(const Vec3& eye, const Vec3& p, const Vec3& n, const LensSe
 }
 
 Vec3 eye_position(const LensSetup& setup) {
-  return Vec3(0.5 * setup.lens_mm, 0.5 * setup.lens_mm, setup.eye_mm);
+  return Vec3(0.5 * setup.lens_mm + setup.eye_dx_mm, 0.5 * setup.lens_mm + setup.eye_dy_mm, setup.eye_mm);
 }
 
 }  // namespace appfab::lens

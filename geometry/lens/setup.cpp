@@ -24,6 +24,10 @@ void LensSetup::validate() const {
           max_thickness_mm, "must be > base_thickness_mm");
   require(std::isfinite(eye_mm) && eye_mm > max_thickness_mm, "eye_mm", eye_mm,
           "must be above the lens (> max_thickness_mm)");
+  require(std::isfinite(eye_dx_mm) && std::abs(eye_dx_mm) <= 10 * lens_mm, "eye_dx_mm", eye_dx_mm,
+          "must be within 10 lens widths of the lens centre");
+  require(std::isfinite(eye_dy_mm) && std::abs(eye_dy_mm) <= 10 * lens_mm, "eye_dy_mm", eye_dy_mm,
+          "must be within 10 lens widths of the lens centre");
   require(std::isfinite(source_width_mm) && source_width_mm >= 0, "source_width_mm", source_width_mm,
           "must be >= 0 (0: from source_dpi or lens_mm)");
   require(std::isfinite(source_dpi) && source_dpi >= 0, "source_dpi", source_dpi, "must be >= 0");

@@ -39,19 +39,35 @@ struct MatchingOptions {
   int keep = 24;                  // FPTs kept per facet
   double accept_mse = 0.01;       // acceptance threshold above the best, per pixel
   int threads = 0;                // 0: std::thread::hardware_concurrency()
+  // Centre of each facet's search window relative to the facet centre (mm): where an eye off the
+  // lens axis looks through a flat lens (variants.h); 0 for the eye above the lens centre.
+  double window_dx_mm = 0, window_dy_mm = 0;
   void validate() const;
 };
 
 struct MatchResult {
   int facets = 0;                       // N
   int tile_px = 0;                      // p actually used
-  ImageF target;                        // the resampled target, N·p square
+  ImageF target;                        // the resampled target, N·p square (= targets[0])
+  std::vector<ImageF> targets;          // every pair's resampled target (match_pairs)
   std::vector<std::vector<Fpt>> lists;  // N² lists, facet (i, j) at j·N + i, best first
   std::uint64_t scores_evaluated = 0;
 };
 
 MatchResult match_facets(const LensSetup& setup, const ImageF& source, const ImageF& target,
                          const MatchingOptions& options);
+
+// Several source → target pairs seen through the same facets at the same patch position (§4.3.6:
+// multiple pairings, rotations — the rotated source is one more pair —, colour channels): M is
+// summed over the pairs (M_d of every pair, M_s once), the acceptance threshold scales with the
+// pair count. All sources must have one size, all targets one size (Error(kInvalidArgument) naming
+// the pair). One pair is match_facets exactly.
+struct MatchPair {
+  const ImageF* source = nullptr;
+  const ImageF* target = nullptr;
+};
+MatchResult match_pairs(const LensSetup& setup, const std::vector<MatchPair>& pairs,
+                        const MatchingOptions& options);
 
 // Area-filtered resampling of a gray image: output pixel (c, r) averages the input over the
 // pitch_x × pitch_y (input pixels) rectangle centred at input coords (x0 + (c+0.5)·pitch_x,

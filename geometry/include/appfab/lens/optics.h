@@ -46,7 +46,7 @@ bool facet_normal(const Vec3& eye, const Vec3& p, double qx_mm, double qy_mm, co
 bool trace_to_source(const Vec3& eye, const Vec3& p, const Vec3& n, const LensSetup& setup, bool fresnel,
                      double* qx_mm, double* qy_mm, double* transmittance);
 
-// The eye position of setup.h.
+// The eye position of setup.h: (lens_mm/2 + eye_dx_mm, lens_mm/2 + eye_dy_mm, eye_mm).
 Vec3 eye_position(const LensSetup& setup);
 
 }  // namespace appfab::lens

@@ -6,8 +6,11 @@
 //   with its flat bottom on the plane z = 0 and its refracting top surface z = h(x, y) ≥ 0.
 //   The source image lies on the plane z = −source_gap_mm (0: the lens lies on the print), centred
 //   under the lens, source_width_mm wide (0: as wide as the lens; or from source_dpi when that is
-//   > 0), row 0 of the image at the largest y. The pinhole eye sits at (lens_mm/2, lens_mm/2,
-//   eye_mm): eye_mm is measured from the lens's bottom plane.
+//   > 0), row 0 of the image at the largest y. The pinhole eye sits at (lens_mm/2 + eye_dx_mm,
+//   lens_mm/2 + eye_dy_mm, eye_mm): eye_mm is measured from the lens's bottom plane and must lie
+//   above the lens (> max_thickness_mm); eye_dx_mm / eye_dy_mm (0: above the lens centre) move it
+//   sideways, |offset| ≤ 10·lens_mm. Several eyes (multi-view lenses, §4.3.6) are several set-ups
+//   that differ in the eye only (variants.h).
 //   The lens is divided into facets × facets facets (N × N, §4.2), facet column i along x and facet
 //   row j from the top (largest y) — the same order as the target image's tiles — and each facet
 //   into microfacets × microfacets micro-facets (m × m, §4.3.5).
@@ -37,6 +40,8 @@ struct LensSetup {
   double ior = kIorAcrylic;         // refractive index of the lens material
   double source_gap_mm = 0.0;       // lens bottom to the source plane
   double eye_mm = 400.0;            // eye height above the lens bottom plane
+  double eye_dx_mm = 0.0;           // eye's offset from the lens centre along x (multi-view, §4.3.6)
+  double eye_dy_mm = 0.0;           // ... and along y
   double base_thickness_mm = 20.0;  // thinnest point of the lens
   double max_thickness_mm = 40.0;   // thickest allowed point (mill stock, §4.5)
   double source_width_mm = 0.0;     // physical width of the source image; 0: from dpi or lens_mm
