@@ -1,6 +1,7 @@
 # Steganographic lens design (spec ch. 4): matching, orientation, annealing, heights, simulator.
 appfab_add_library(lens
   SOURCES setup.cpp optics.cpp matching.cpp anneal.cpp heights.cpp surface.cpp simulate.cpp design.cpp
+          variants.cpp
           example.cpp
   INCLUDE_DIR ${APPFAB_GEOMETRY_INCLUDE_DIR}
   PUBLIC_LIBS appfab::core appfab::io Eigen3::Eigen

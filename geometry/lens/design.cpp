@@ -10,10 +10,21 @@
 #include "appfab/io/atomic_file.h"
 #include "appfab/io/json_fields.h"
 #include "appfab/io/json_file.h"
+#include "appfab/lens/variants.h"
 
 namespace appfab::lens {
 
+void ThicknessOptions::validate() const {
+  require(std::isfinite(min_base_mm) && min_base_mm > 0, "thickness min_base_mm", min_base_mm, "must be > 0");
+  require(std::isfinite(min_search_fraction) && min_search_fraction > 0 && min_search_fraction <= 1,
+          "thickness min_search_fraction", min_search_fraction, "must be in (0, 1]");
+  require(std::isfinite(shrink) && shrink > 0 && shrink < 1, "thickness shrink", shrink, "must be in (0, 1)");
+  require(max_attempts >= 1 && max_attempts <= 100, "thickness max_attempts", max_attempts,
+          "must be in [1, 100]");
+}
+
 void DesignOptions::validate() const {
+  thickness.validate();
   matching.validate();
   annealing.validate();
   heights.validate();
@@ -28,21 +39,34 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 DesignResult design_lens(const LensSetup& setup, const ImageF& source, const ImageF& target,
                          const DesignOptions& options) {
+  // The single view: the variant pipeline with one view (variants.h), which also meets the
+  // thickness budget (thickness.h).
+  LensView view;
+  view.eye_dx_mm = setup.eye_dx_mm;
+  view.eye_dy_mm = setup.eye_dy_mm;
+  view.eye_mm = setup.eye_mm;
+  VariantOptions vo;
+  vo.design = options;
+  return design_variant_lens(setup, {source}, {target}, {view}, vo).design;
+}
+
+DesignResult design_from_match(const LensSetup& setup, MatchResult match, const ImageF* source,
+                               const DesignOptions& options, const std::vector<double>* start_heights_mm) {
   setup.validate();
   options.validate();
   const int n = setup.facets;
   const std::size_t nf = static_cast<std::size_t>(n) * n;
+  require(match.facets == n && match.lists.size() == nf, "design_from_match: N² FPT lists needed");
+  require(!start_heights_mm || start_heights_mm->size() == nf, "design_from_match: N² start heights needed");
   const Vec3 eye = eye_position(setup);
   DesignResult r;
+  r.match = std::move(match);
 
-  // 1. facet–patch matching (§4.3.2)
+  // 2. orientation of the best FPTs on the flat lens (§4.3.3), or at the heights of the previous
+  // round of the outer loop (Fig. 4.3); drop unreachable FPTs.
   auto t0 = std::chrono::steady_clock::now();
-  r.match = match_facets(setup, source, target, options.matching);
-  r.seconds["matching"] = seconds_since(t0);
-
-  // 2. orientation of the best FPTs on the flat lens (§4.3.3); drop unreachable FPTs.
-  t0 = std::chrono::steady_clock::now();
-  std::vector<double> heights(nf, setup.base_thickness_mm);
+  std::vector<double> heights =
+      start_heights_mm ? *start_heights_mm : std::vector<double>(nf, setup.base_thickness_mm);
   std::vector<Vec3> normals(nf);
   std::vector<int> choice(nf, 0);
   for (std::size_t f = 0; f < nf; ++f) {
@@ -83,21 +107,19 @@ DesignResult design_lens(const LensSetup& setup, const ImageF& source, const Ima
   r.facet_heights_mm = heights;
   r.facet_normals = normals;
   r.seconds["heights"] = seconds_since(t0);
-  if (r.surface.max_z() > setup.max_thickness_mm)
-    throw Error(ErrorCode::kInvalidArgument,
-                "max_thickness_mm = " + std::to_string(setup.max_thickness_mm) + ": the lens needs " +
-                    std::to_string(r.surface.max_z()) +
-                    " mm (raise it, lower base_thickness_mm, or narrow search_fraction)");
+  // The thickness budget is checked by the caller (thickness.h), which may lower the base or
+  // narrow the search window and design again.
+  if (!source) return r;
 
   // 5. simulate the view (§4.2) and compare with the target
   t0 = std::chrono::steady_clock::now();
   SimulateOptions so = options.simulate;
   so.width_px = r.match.target.width;
   so.height_px = r.match.target.height;
-  r.view = simulate_view(r.surface, source, so).view;
+  r.view = simulate_view(r.surface, *source, so).view;
   r.psnr_db = psnr_db(r.view, r.match.target);
   r.ssim = ssim(r.view, r.match.target);
-  r.mosaic = patch_mosaic(setup, source, r.chosen, r.match.tile_px);
+  r.mosaic = patch_mosaic(setup, *source, r.chosen, r.match.tile_px);
   r.mosaic_psnr_db = psnr_db(r.mosaic, r.match.target);
   r.seconds["simulate"] = seconds_since(t0);
   return r;

@@ -33,7 +33,32 @@
 
 namespace appfab::lens {
 
+// The thickness budget (§4.5: the mill's 40 mm stock). With `automatic`, a design thicker than
+// max_thickness_mm is made again, giving up first base thickness (lowered, down to min_base_mm:
+// the same patches, steeper lenslets), then search window (search_fraction × shrink per step, down
+// to min_search_fraction: flatter lenslets, fewer patches to choose from), at most max_attempts
+// designs in all; what was given up is in DesignResult::thickness. When no attempt fits, or
+// without `automatic`, Error(kInvalidArgument) names max_thickness_mm, the thickness needed, what
+// was tried and the smallest max_thickness_mm that would work (the thinnest attempt).
+struct ThicknessOptions {
+  bool automatic = true;
+  double min_base_mm = 5.0;  // a choice: a thinner slab bends and breaks when milled or handled
+  double min_search_fraction = 0.04;
+  double shrink = 0.8;
+  int max_attempts = 12;
+  void validate() const;
+};
+
+struct ThicknessSummary {
+  int attempts = 0;                  // designs made (1: the first fitted)
+  double needed_first_mm = 0;        // max thickness of the first attempt
+  double base_thickness_mm = 0;      // the base used (setup's, or lowered)
+  double search_fraction = 0;        // the search window used (setup's, or narrowed)
+  std::vector<std::string> gave_up;  // e.g. "base_thickness_mm 20 -> 14.2"
+};
+
 struct DesignOptions {
+  ThicknessOptions thickness;
   MatchingOptions matching;
   bool anneal = true;
   AnnealOptions annealing;
@@ -58,10 +83,18 @@ struct DesignResult {
   double mosaic_psnr_db = 0;
   double energy_before = 0, energy_after = 0;  // eq. 4.3 summed, before/after annealing
   std::map<std::string, double> seconds;       // stage → wall seconds
+  ThicknessSummary thickness;                  // the budget: what was given up to meet it
+  LensSetup setup;                             // the set-up actually used (base, search window)
 };
 
 DesignResult design_lens(const LensSetup& setup, const ImageF& source, const ImageF& target,
                          const DesignOptions& options);
+
+// Steps 2–4 (and 5 when `source` is given) on FPT lists already matched; the orientation starts at
+// *start_heights_mm (the outer loop of Fig. 4.3) or on the flat lens. The thickness is not checked.
+DesignResult design_from_match(const LensSetup& setup, MatchResult match, const ImageF* source,
+                               const DesignOptions& options,
+                               const std::vector<double>* start_heights_mm = nullptr);
 
 struct LensFile {
   LensSetup setup;
