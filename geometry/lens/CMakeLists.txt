@@ -9,7 +9,7 @@ appfab_add_library(lens
 
 appfab_add_test(lens_tests
   SOURCES tests/optics_test.cpp tests/matching_test.cpp tests/anneal_test.cpp tests/heights_test.cpp
-          tests/simulate_test.cpp tests/design_test.cpp
+          tests/simulate_test.cpp tests/design_test.cpp tests/variants_test.cpp
   LIBS appfab::lens)
 if(TARGET lens_tests)
   target_link_libraries(lens_tests PRIVATE appfab_test_support)

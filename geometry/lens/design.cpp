@@ -135,6 +135,8 @@ nlohmann::json setup_json(const LensSetup& s) {
           {"ior", s.ior},
           {"source_gap_mm", s.source_gap_mm},
           {"eye_mm", s.eye_mm},
+          {"eye_dx_mm", s.eye_dx_mm},
+          {"eye_dy_mm", s.eye_dy_mm},
           {"base_thickness_mm", s.base_thickness_mm},
           {"max_thickness_mm", s.max_thickness_mm},
           {"source_width_mm", s.source_width_mm},
@@ -145,7 +147,9 @@ nlohmann::json setup_json(const LensSetup& s) {
 }  // namespace
 
 void write_lens_files(const std::string& dir, const LensSetup& setup, const std::vector<Fpt>& chosen,
-                      const LensSurface& surface, const DesignResult* result) {
+                      const LensSurface& surface, const DesignResult* result,
+                      const std::vector<LensView>* views, int channels) {
+  require(channels == 1 || channels == 3, "write_lens_files: channels", channels, "must be 1 or 3");
   setup.validate();
   require(chosen.size() == static_cast<std::size_t>(setup.facets) * setup.facets,
           "write_lens_files: one FPT per facet needed");
@@ -156,6 +160,26 @@ void write_lens_files(const std::string& dir, const LensSetup& setup, const std:
   doc["format"] = "appfab.lens";
   doc["version"] = kLensVersion;
   doc["setup"] = setup_json(setup);
+  // Version 2: the views (§4.3.6) and the channel count.
+  nlohmann::json vs = nlohmann::json::array();
+  if (views) {
+    for (const LensView& v : *views)
+      vs.push_back({{"eye_dx_mm", v.eye_dx_mm},
+                    {"eye_dy_mm", v.eye_dy_mm},
+                    {"eye_mm", v.eye_mm},
+                    {"rotation_deg", v.rotation_deg},
+                    {"source", v.source},
+                    {"target", v.target}});
+  } else {
+    vs.push_back({{"eye_dx_mm", setup.eye_dx_mm},
+                  {"eye_dy_mm", setup.eye_dy_mm},
+                  {"eye_mm", setup.eye_mm},
+                  {"rotation_deg", 0},
+                  {"source", 0},
+                  {"target", 0}});
+  }
+  doc["views"] = vs;
+  doc["channels"] = channels;
   doc["surface"] = "surface.exr";
   doc["heightmap"] = "heightmap.exr";
   doc["surface_grid"] = {{"samples_per_side", surface.samples},
@@ -178,7 +202,7 @@ void write_lens_files(const std::string& dir, const LensSetup& setup, const std:
 
 LensFile read_lens_json(const std::string& json_path) {
   const nlohmann::json j = read_json_file(json_path);
-  check_header(j, json_path, "appfab.lens", kLensVersion);
+  const int version = check_header(j, json_path, "appfab.lens", kLensVersion);
   const JsonField doc(j, json_path);
   LensFile lf;
   const JsonField s = doc["setup"].object();
@@ -188,6 +212,10 @@ LensFile read_lens_json(const std::string& json_path) {
   lf.setup.ior = s["ior"].number();
   lf.setup.source_gap_mm = s["source_gap_mm"].number();
   lf.setup.eye_mm = s["eye_mm"].number();
+  if (version >= 2) {  // version 1: the eye above the lens centre
+    lf.setup.eye_dx_mm = s["eye_dx_mm"].number();
+    lf.setup.eye_dy_mm = s["eye_dy_mm"].number();
+  }
   lf.setup.base_thickness_mm = s["base_thickness_mm"].number();
   lf.setup.max_thickness_mm = s["max_thickness_mm"].number();
   lf.setup.source_width_mm = s["source_width_mm"].number();
@@ -197,6 +225,39 @@ LensFile read_lens_json(const std::string& json_path) {
     lf.setup.validate();
   } catch (const Error& e) {
     s.fail(e.what());
+  }
+  if (version >= 2) {
+    const JsonField vs = doc["views"].array();
+    if (vs.size() == 0) vs.fail("must hold at least one view");
+    if (vs.size() > 1024) vs.fail("has " + std::to_string(vs.size()) + " views, at most 1024");
+    for (std::size_t k = 0; k < vs.size(); ++k) {
+      const JsonField v = vs[k].object();
+      LensView w;
+      w.eye_dx_mm = v["eye_dx_mm"].number();
+      w.eye_dy_mm = v["eye_dy_mm"].number();
+      w.eye_mm = v["eye_mm"].number();
+      w.rotation_deg = v["rotation_deg"].int32();
+      w.source = static_cast<int>(v["source"].integer(0, 1023));
+      w.target = static_cast<int>(v["target"].integer(0, 1023));
+      if (w.rotation_deg != 0 && w.rotation_deg != 90 && w.rotation_deg != 180 && w.rotation_deg != 270)
+        v["rotation_deg"].fail(std::to_string(w.rotation_deg) + ": must be 0, 90, 180 or 270");
+      LensSetup seen = lf.setup;
+      seen.eye_dx_mm = w.eye_dx_mm;
+      seen.eye_dy_mm = w.eye_dy_mm;
+      seen.eye_mm = w.eye_mm;
+      try {
+        seen.validate();
+      } catch (const Error& e) {
+        v.fail(e.what());
+      }
+      lf.views.push_back(w);
+    }
+    lf.channels = static_cast<int>(doc["channels"].integer(1, 3));
+    if (lf.channels == 2) doc["channels"].fail("2: must be 1 (gray) or 3 (colour)");
+  } else {
+    LensView w;
+    w.eye_mm = lf.setup.eye_mm;
+    lf.views.push_back(w);
   }
   const JsonField rows = doc["fpts"]["rows"];
   if (rows.size() != static_cast<std::size_t>(lf.setup.facets) * lf.setup.facets)

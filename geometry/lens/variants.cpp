@@ -159,7 +159,7 @@ std::string mm(double v) {
 
 std::string frac(double v) {
   char b[32];
-  std::snprintf(b, sizeof b, "%.3g", v);
+  std::snprintf(b, sizeof b, "%.3f", v);
   return b;
 }
 
@@ -219,6 +219,7 @@ class VariantDesigner {
     ts.base_thickness_mm = cur.base_thickness_mm;
     ts.search_fraction = cur.search_fraction;
     double thinnest = std::numeric_limits<double>::infinity();
+    LensSetup thinnest_setup = cur;
     double floor_base = th.min_base_mm;
     bool rematch = true;
     double matching_s = 0;
@@ -235,10 +236,17 @@ class VariantDesigner {
       } catch (const Error& e) {
         // A thinner base may leave a facet without a reachable patch: stop lowering it.
         if (e.code() != ErrorCode::kNumerical || attempt == 1) throw;
-        cur.base_thickness_mm = ts.base_thickness_mm;  // the last base that reached every patch
-        floor_base = cur.base_thickness_mm;
+        const double good = ts.base_thickness_mm, bad = cur.base_thickness_mm;
+        floor_base = bad + 0.01;
+        if (good - bad > 1.0) {  // bisect between the last base that reached every patch and this one
+          cur.base_thickness_mm = std::floor(50.0 * (good + bad)) / 100.0;
+          continue;
+        }
+        cur.base_thickness_mm = good;
+        floor_base = good;
         if (cur.search_fraction > th.min_search_fraction + 1e-12) {
-          cur.search_fraction = std::max(th.min_search_fraction, cur.search_fraction * th.shrink);
+          cur.search_fraction =
+              std::max(th.min_search_fraction, std::round(cur.search_fraction * th.shrink * 1000) / 1000);
           rematch = true;
           continue;
         }
@@ -261,7 +269,10 @@ class VariantDesigner {
         r.design.seconds["matching"] = matching_s;
         return r;
       }
-      thinnest = std::min(thinnest, needed);
+      if (needed < thinnest) {
+        thinnest = needed;
+        thinnest_setup = cur;
+      }
       if (!th.automatic) {
         throw Error(
             ErrorCode::kInvalidArgument,
@@ -280,20 +291,23 @@ class VariantDesigner {
       }
       if (cur.search_fraction > th.min_search_fraction + 1e-12) {
         // Then search window: flatter lenslets, fewer patches to choose from.
-        cur.search_fraction = std::max(th.min_search_fraction, cur.search_fraction * th.shrink);
+        cur.search_fraction =
+            std::max(th.min_search_fraction, std::round(cur.search_fraction * th.shrink * 1000) / 1000);
         rematch = true;
         continue;
       }
       break;
     }
+    // The thinnest design tried fits a budget of its thickness, made with its base and window.
     const double smallest = std::ceil(thinnest * 100.0 - 1e-9) / 100.0;
     throw Error(ErrorCode::kInvalidArgument,
                 "max_thickness_mm = " + mm(setup_.max_thickness_mm) + ": the lens needs " +
                     mm(ts.needed_first_mm) + " mm; lowering base_thickness_mm to " +
                     mm(cur.base_thickness_mm) + " and narrowing search_fraction to " +
                     frac(cur.search_fraction) + " (" + std::to_string(ts.attempts) +
-                    " designs) did not fit it; the smallest max_thickness_mm that works is " + mm(smallest) +
-                    " mm");
+                    " designs) did not fit it; the smallest budget that works: " + "max_thickness_mm = " +
+                    mm(smallest) + " with base_thickness_mm = " + mm(thinnest_setup.base_thickness_mm) +
+                    ", search_fraction = " + frac(thinnest_setup.search_fraction));
   }
 
  private:

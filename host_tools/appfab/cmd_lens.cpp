@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <future>
 #include <iostream>
+#include <memory>
 
 #include "appfab/core/error.h"
 #include "appfab/core/paths.h"
@@ -12,8 +13,10 @@
 #include "appfab/io/png.h"
 #include "appfab/lens/design.h"
 #include "appfab/lens/example.h"
+#include "appfab/lens/variants.h"
 #include "appfab/mesh/solid.h"
 #include "cli.h"
+#include "numbers.h"
 #include "outputs.h"
 
 namespace appfab::cli {
@@ -27,9 +30,92 @@ struct LensArgs {
   int width = 0, height = 0, pupil_samples = 1, supersample = 2, example_size = 512;
   double pupil_mm = 4.0;
   std::uint64_t seed = 1;
+  // Variants (§4.3.6), colour and the thickness budget.
+  std::vector<std::string> sources, targets, view_eyes, rotations;
+  std::string eye, layout, views_out;
+  double cone_deg = 1.15;
+  bool color = false, fixed_thickness = false;
+  int outer_iterations = 3;
 };
 
 ImageF load_gray(const std::string& path) { return to_gray(read_png(path)); }
+
+// A PNG as RGB (gray replicated, alpha dropped) for colour lenses.
+ImageF load_rgb(const std::string& path) {
+  const ImageF in = read_png(path);
+  if (in.channels == 3) return in;
+  ImageF out(in.width, in.height, 3);
+  for (int y = 0; y < in.height; ++y)
+    for (int x = 0; x < in.width; ++x)
+      for (int c = 0; c < 3; ++c) out.at(x, y, c) = in.at(x, y, in.channels >= 3 ? c : 0);
+  return out;
+}
+
+ImageF load_image(const std::string& path, bool color) { return color ? load_rgb(path) : load_gray(path); }
+
+// An eye "X,Y,Z" in the lens frame (mm) as the set-up's offset from the lens centre and height.
+lens::LensView parse_eye(const std::string& text, const std::string& option, const lens::LensSetup& s) {
+  const std::vector<double> v = parse_numbers(text, option, 3);
+  lens::LensView e;
+  e.eye_dx_mm = v[0] - 0.5 * s.lens_mm;
+  e.eye_dy_mm = v[1] - 0.5 * s.lens_mm;
+  e.eye_mm = v[2];
+  return e;
+}
+
+// The views of a design: eyes (--view, --views cross9, or the set-up's eye) × sources × rotations,
+// in that order; one target for all of them, or one target per view.
+std::vector<lens::LensView> build_views(const LensArgs& a) {
+  std::vector<lens::LensView> eyes;
+  if (!a.layout.empty()) {
+    if (a.layout != "cross9")
+      throw Error(ErrorCode::kInvalidArgument,
+                  "--views = '" + a.layout + "': unknown layout (known: cross9)");
+    eyes = lens::circular_cross_views(a.setup, a.cone_deg);
+  }
+  for (const std::string& v : a.view_eyes) eyes.push_back(parse_eye(v, "--view", a.setup));
+  if (eyes.empty()) {
+    lens::LensView e;
+    e.eye_dx_mm = a.setup.eye_dx_mm;
+    e.eye_dy_mm = a.setup.eye_dy_mm;
+    e.eye_mm = a.setup.eye_mm;
+    eyes.push_back(e);
+  }
+  std::vector<int> rot = {0};
+  if (!a.rotations.empty()) {
+    rot.clear();
+    for (const std::string& r : a.rotations) {
+      const double d = parse_number(r, "--rotations");
+      if (d != 0 && d != 90 && d != 180 && d != 270)
+        throw Error(ErrorCode::kInvalidArgument, "--rotations = " + r + ": must be 0, 90, 180 or 270");
+      rot.push_back(static_cast<int>(d));
+    }
+  }
+  std::vector<lens::LensView> views;
+  for (const lens::LensView& e : eyes)
+    for (std::size_t s = 0; s < a.sources.size(); ++s)
+      for (int r : rot) {
+        lens::LensView v = e;
+        v.source = static_cast<int>(s);
+        v.rotation_deg = r;
+        v.target = a.targets.size() == 1 ? 0 : static_cast<int>(views.size());
+        views.push_back(v);
+      }
+  if (a.targets.size() != 1 && a.targets.size() != views.size())
+    throw Error(ErrorCode::kInvalidArgument,
+                "--target: " + std::to_string(a.targets.size()) + " targets for " +
+                    std::to_string(views.size()) + " views (" + std::to_string(eyes.size()) + " eyes x " +
+                    std::to_string(a.sources.size()) + " sources x " + std::to_string(rot.size()) +
+                    " rotations): give one target, or one per view");
+  return views;
+}
+
+nlohmann::json view_json(const lens::LensView& v, const lens::LensSetup& s) {
+  return {{"eye_mm", {0.5 * s.lens_mm + v.eye_dx_mm, 0.5 * s.lens_mm + v.eye_dy_mm, v.eye_mm}},
+          {"rotation_deg", v.rotation_deg},
+          {"source", v.source},
+          {"target", v.target}};
+}
 
 double finite_or(double v, double fallback) { return std::isfinite(v) ? v : fallback; }
 
@@ -39,15 +125,30 @@ void run_design(LensArgs& a) {
   a.design.anneal = !a.no_anneal;
   a.design.annealing.seed = a.seed;
   a.design.simulate.fresnel = a.fresnel;
+  a.design.thickness.automatic = !a.fixed_thickness;
+  if (!a.eye.empty()) {
+    const lens::LensView e = parse_eye(a.eye, "--eye", a.setup);
+    a.setup.eye_dx_mm = e.eye_dx_mm;
+    a.setup.eye_dy_mm = e.eye_dy_mm;
+    a.setup.eye_mm = e.eye_mm;
+  }
   a.setup.validate();
   a.design.validate();
-  const ImageF source = load_gray(a.source), target = load_gray(a.target);
+  const std::vector<lens::LensView> views = build_views(a);
+  std::vector<ImageF> sources, targets;
+  for (const std::string& f : a.sources) sources.push_back(load_image(f, a.color));
+  for (const std::string& f : a.targets) targets.push_back(load_image(f, a.color));
+  const ImageF& source = sources[0];
   // The result folder is built beside --out and renamed into place once complete (outputs.h): a
   // failed or killed run leaves no lens.json without its report.json.
   StagedFolder result(a.out, "--out", "lens.json");
   const std::filesystem::path dir(result.path());
 
-  lens::DesignResult r = lens::design_lens(a.setup, source, target, a.design);
+  lens::VariantOptions vo;
+  vo.design = a.design;
+  vo.outer_iterations = a.outer_iterations;
+  lens::VariantResult vr = lens::design_variant_lens(a.setup, sources, targets, views, vo);
+  lens::DesignResult& r = vr.design;
 
   auto t_out = std::chrono::steady_clock::now();
   const lens::LensSurface& surf = r.surface;
@@ -119,14 +220,28 @@ void run_design(LensArgs& a) {
                 {"stl_offset_mm", kStlMarginMm}};
     r.seconds["mesh"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - tm).count();
   }
-  lens::write_lens_files(dir.string(), a.setup, r.chosen, surf, &r);
+  lens::write_lens_files(dir.string(), r.setup, r.chosen, surf, &r, &views, sources[0].channels);
   write_heightmap_png((dir / "heightmap.png").string(), surf.to_heightmap());
   write_png((dir / "view.png").string(), r.view);
-  write_png((dir / "target.png").string(), r.match.target);
+  write_png((dir / "target.png").string(), vr.views[0].target);
+  // Every further view (§4.3.6): view_<k>.png and target_<k>.png.
+  nlohmann::json views_doc = nlohmann::json::array();
+  for (std::size_t k = 0; k < vr.views.size(); ++k) {
+    nlohmann::json v = view_json(vr.views[k].view, r.setup);
+    v["psnr_db"] = finite_or(vr.views[k].psnr_db, 999.0);
+    v["ssim"] = vr.views[k].ssim;
+    v["lost_fraction"] = vr.views[k].lost_fraction;
+    if (k > 0) {
+      v["image"] = "view_" + std::to_string(k) + ".png";
+      write_png((dir / ("view_" + std::to_string(k) + ".png")).string(), vr.views[k].image);
+      write_png((dir / ("target_" + std::to_string(k) + ".png")).string(), vr.views[k].target);
+    }
+    views_doc.push_back(v);
+  }
   write_png((dir / "mosaic.png").string(), r.mosaic);
   int max_overlap = 0;
   write_png((dir / "heatmap.png").string(),
-            lens::patch_heatmap(a.setup, source.width, source.height, r.chosen, &max_overlap));
+            lens::patch_heatmap(r.setup, source.width, source.height, r.chosen, &max_overlap));
   write_png((dir / "surface.png").string(),
             lens::render_shaded(r.surface, std::min(1024, 4 * r.surface.samples)));
   r.seconds["outputs"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_out).count() -
@@ -134,7 +249,7 @@ void run_design(LensArgs& a) {
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   nlohmann::json report = {
       {"format", "appfab.lens_report"},
-      {"version", 1},
+      {"version", 2},
       {"psnr_db", finite_or(r.psnr_db, 999.0)},
       {"ssim", r.ssim},
       {"mosaic_psnr_db", finite_or(r.mosaic_psnr_db, 999.0)},
@@ -162,6 +277,17 @@ void run_design(LensArgs& a) {
       {"microfacets", a.setup.microfacets},
       {"seed", a.seed}};
   if (!mesh_doc.is_null()) report["mesh"] = mesh_doc;
+  // Version 2: the views, the outer loop, the thickness budget, the channels.
+  report["views"] = views_doc;
+  report["channels"] = sources[0].channels;
+  report["outer_loop"] = {{"mean_psnr_db", vr.round_mean_psnr_db}, {"round_kept", vr.rounds_kept}};
+  report["thickness_budget"] = {{"automatic", a.design.thickness.automatic},
+                                {"attempts", r.thickness.attempts},
+                                {"needed_first_mm", r.thickness.needed_first_mm},
+                                {"max_thickness_mm", r.setup.max_thickness_mm},
+                                {"base_thickness_mm", r.thickness.base_thickness_mm},
+                                {"search_fraction", r.thickness.search_fraction},
+                                {"gave_up", r.thickness.gave_up}};
   write_file_atomic((dir / "report.json").string(), report.dump(2) + "\n");
   result.commit();
   if (a.json) {
@@ -170,40 +296,90 @@ void run_design(LensArgs& a) {
     std::cout << "lens: " << a.setup.facets << "x" << a.setup.facets << " facets, " << a.setup.microfacets
               << "x" << a.setup.microfacets << " micro-facets; PSNR " << report["psnr_db"].get<double>()
               << " dB, SSIM " << r.ssim << "; thickness " << r.surface.min_z() << ".." << r.surface.max_z()
-              << " mm; energy " << r.energy_before << " -> " << r.energy_after << "; " << total
-              << " s\nwritten: " << a.out << "\n";
+              << " mm; energy " << r.energy_before << " -> " << r.energy_after << "; " << total << " s\n";
+    for (std::size_t k = 1; k < vr.views.size(); ++k)
+      std::cout << "view " << k << ": PSNR " << finite_or(vr.views[k].psnr_db, 999.0) << " dB, SSIM "
+                << vr.views[k].ssim << "\n";
+    for (const std::string& g : r.thickness.gave_up)
+      std::cout << "thickness budget (max " << r.setup.max_thickness_mm << " mm): gave up " << g << "\n";
+    std::cout << "written: " << a.out << "\n";
   }
 }
 
 void run_simulate(LensArgs& a) {
   require_complete_lens(a.lens);
   const lens::LensFile lf = lens::read_lens_json(a.lens);
-  const ImageF source = load_gray(a.source);
-  ImageF target;
+  const bool color = lf.channels == 3;
+  int n_sources = 0, n_targets = 0;
+  for (const lens::LensView& v : lf.views) {
+    n_sources = std::max(n_sources, v.source + 1);
+    n_targets = std::max(n_targets, v.target + 1);
+  }
+  if (static_cast<int>(a.sources.size()) != n_sources)
+    throw Error(ErrorCode::kInvalidArgument, "--source: the lens '" + a.lens + "' has views of " +
+                                                 std::to_string(n_sources) + " source(s), " +
+                                                 std::to_string(a.sources.size()) + " given");
+  if (!a.targets.empty() && static_cast<int>(a.targets.size()) != n_targets)
+    throw Error(ErrorCode::kInvalidArgument, "--target: the lens '" + a.lens + "' shows " +
+                                                 std::to_string(n_targets) + " target(s), " +
+                                                 std::to_string(a.targets.size()) + " given");
+  std::vector<ImageF> sources, targets;
+  for (const std::string& f : a.sources) sources.push_back(load_image(f, color));
+  for (const std::string& f : a.targets) targets.push_back(load_image(f, color));
   lens::SimulateOptions so;
   so.fresnel = a.fresnel;
   so.pupil_samples = a.pupil_samples;
   so.supersample = a.supersample;
   so.pupil_mm = a.pupil_mm;
   so.seed = a.seed;
-  if (!a.target.empty()) target = load_gray(a.target);
-  so.width_px = a.width > 0 ? a.width : (!target.empty() ? target.width : 8 * lf.setup.facets);
-  so.height_px = a.height > 0 ? a.height : (!target.empty() ? target.height : 8 * lf.setup.facets);
-  const lens::SimulateResult r = lens::simulate_view(lf.surface, source, so);
-  write_png(a.view_out, r.view);
-  nlohmann::json doc = {{"view", a.view_out},
-                        {"width_px", so.width_px},
-                        {"height_px", so.height_px},
-                        {"lost_fraction", r.lost_fraction}};
-  if (!target.empty()) {
-    if (target.width != so.width_px || target.height != so.height_px) {
-      const ImageF t =
-          lens::resample_area(target, 0, 0, static_cast<double>(target.width) / so.width_px,
-                              static_cast<double>(target.height) / so.height_px, so.width_px, so.height_px);
-      target = t;
+  so.width_px = a.width > 0 ? a.width : (!targets.empty() ? targets[0].width : 8 * lf.setup.facets);
+  so.height_px = a.height > 0 ? a.height : (!targets.empty() ? targets[0].height : 8 * lf.setup.facets);
+  std::unique_ptr<StagedFolder> views_dir;
+  if (!a.views_out.empty())
+    views_dir = std::make_unique<StagedFolder>(a.views_out, "--views-out", "views.json");
+  nlohmann::json doc, views_doc = nlohmann::json::array();
+  for (std::size_t k = 0; k < lf.views.size(); ++k) {
+    const lens::LensView& v = lf.views[k];
+    const lens::SimulateResult r =
+        lens::simulate_lens_view(lf.surface, v, sources[static_cast<std::size_t>(v.source)], so);
+    nlohmann::json vd = view_json(v, lf.setup);
+    vd["lost_fraction"] = r.lost_fraction;
+    if (!targets.empty()) {
+      ImageF target = targets[static_cast<std::size_t>(v.target)];
+      if (target.width != so.width_px || target.height != so.height_px) {
+        std::vector<ImageF> planes;
+        for (int c = 0; c < target.channels; ++c)
+          planes.push_back(lens::resample_area(
+              lens::channel_plane(target, c), 0, 0, static_cast<double>(target.width) / so.width_px,
+              static_cast<double>(target.height) / so.height_px, so.width_px, so.height_px));
+        target = lens::merge_planes(planes);
+      }
+      vd["psnr_db"] = finite_or(lens::image_psnr_db(r.view, target), 999.0);
+      vd["ssim"] = lens::image_ssim(r.view, target);
     }
-    doc["psnr_db"] = finite_or(lens::psnr_db(r.view, target), 999.0);
-    doc["ssim"] = lens::ssim(r.view, target);
+    if (k == 0) {
+      write_png(a.view_out, r.view);
+      doc = {{"view", a.view_out},
+             {"width_px", so.width_px},
+             {"height_px", so.height_px},
+             {"lost_fraction", r.lost_fraction}};
+      if (vd.contains("psnr_db")) {
+        doc["psnr_db"] = vd["psnr_db"];
+        doc["ssim"] = vd["ssim"];
+      }
+    }
+    if (views_dir) {
+      const std::string name = "view_" + std::to_string(k) + ".png";
+      write_png((std::filesystem::path(views_dir->path()) / name).string(), r.view);
+      vd["image"] = name;
+    }
+    views_doc.push_back(vd);
+  }
+  doc["views"] = views_doc;
+  if (views_dir) {
+    write_file_atomic((std::filesystem::path(views_dir->path()) / "views.json").string(),
+                      nlohmann::json({{"lens", a.lens}, {"views", views_doc}}).dump(2) + "\n");
+    views_dir->commit();
   }
   if (a.json) {
     print_json(doc);
@@ -211,6 +387,12 @@ void run_simulate(LensArgs& a) {
     std::cout << "view: " << a.view_out;
     if (doc.contains("psnr_db")) std::cout << "; PSNR " << doc["psnr_db"] << " dB, SSIM " << doc["ssim"];
     std::cout << "\n";
+    for (std::size_t k = 1; k < views_doc.size(); ++k) {
+      std::cout << "view " << k;
+      if (views_doc[k].contains("psnr_db"))
+        std::cout << ": PSNR " << views_doc[k]["psnr_db"] << " dB, SSIM " << views_doc[k]["ssim"];
+      std::cout << "\n";
+    }
   }
 }
 
@@ -253,8 +435,14 @@ void register_lens(CLI::App& app, Globals&) {
 
   auto* design =
       lens_cmd->add_subcommand("design", "Design a source-optimised lens from a source/target pair");
-  reads(design->add_option("--source", a.source, "Source image (PNG)")->required()->check(CLI::ExistingFile));
-  reads(design->add_option("--target", a.target, "Target image (PNG)")->required()->check(CLI::ExistingFile));
+  reads(design->add_option("--source", a.sources, "Source image (PNG); repeat for several pairings (§4.3.6)")
+            ->required()
+            ->check(CLI::ExistingFile));
+  reads(design
+            ->add_option("--target", a.targets,
+                         "Target image (PNG); one, or one per view (eye x source x rotation)")
+            ->required()
+            ->check(CLI::ExistingFile));
   writes_folder(design->add_option("--out", a.out, "Output folder (replaced as a whole)")->required());
   add_setup_options(design, a);
   design->add_option("--seed", a.seed, "Annealing seed")->capture_default_str();
@@ -270,6 +458,27 @@ void register_lens(CLI::App& app, Globals&) {
       ->capture_default_str();
   design->add_option("--samples-per-facet", a.design.heights.samples_per_facet,
                      "Surface samples per facet side (0: microfacets)");
+  // Variants (§4.3.6), colour and the thickness budget.
+  design->add_option("--eye", a.eye,
+                     "Eye position X,Y,Z in the lens frame (mm; default: above the centre at --eye-mm)");
+  design->add_option("--view", a.view_eyes,
+                     "A further eye X,Y,Z (mm) of a multi-view lens; repeat (replaces --eye)");
+  design->add_option("--views", a.layout, "Eye layout: cross9 (Fig. 4.14: nine eyes on a circular cross)");
+  design->add_option("--cone-deg", a.cone_deg, "cross9: apex of the inner viewing cone (degrees)")
+      ->capture_default_str();
+  design
+      ->add_option("--rotations", a.rotations,
+                   "Source turned by these angles (0,90,180,270), one target each")
+      ->delimiter(',');
+  design->add_flag("--color", a.color, "Colour images: match summed over R, G, B; RGB views");
+  design
+      ->add_option("--outer-iterations", a.outer_iterations,
+                   "Rounds of re-matching after heights (several eyes)")
+      ->capture_default_str();
+  design->add_flag("--fixed-thickness", a.fixed_thickness,
+                   "Do not lower the base or narrow the search window to meet --max-thickness-mm");
+  design->add_option("--min-base-mm", a.design.thickness.min_base_mm, "Thickness budget: lowest base (mm)")
+      ->capture_default_str();
   design->add_flag("--no-anneal", a.no_anneal, "Skip simulated annealing");
   design->add_flag("--no-mesh", a.no_mesh, "Skip the STL/OBJ solid");
   design->add_flag("--fresnel", a.fresnel, "Fresnel losses in the simulated view");
@@ -282,10 +491,14 @@ void register_lens(CLI::App& app, Globals&) {
       [](const std::string& v) {
         return std::vector<std::string>{v, (std::filesystem::path(v).parent_path() / "report.json").string()};
       });
-  reads(sim->add_option("--source", a.source, "Source image (PNG)")->required()->check(CLI::ExistingFile));
+  reads(sim->add_option("--source", a.sources, "Source image (PNG); one per source of the lens")
+            ->required()
+            ->check(CLI::ExistingFile));
   writes(sim->add_option("--out", a.view_out, "View image to write (PNG)")->required());
-  reads(sim->add_option("--target", a.target, "Target image: report PSNR and SSIM against it"))
+  reads(sim->add_option("--target", a.targets, "Target image(s), one per target of the lens: PSNR and SSIM"))
       ->check(CLI::ExistingFile);
+  writes_folder(sim->add_option("--views-out", a.views_out,
+                                "Folder for every view's image (view_<k>.png, views.json)"));
   // Given, a size must be one (a negative one was taken for "not given").
   sim->add_option("--width", a.width, "View width (px); default: the target's, or 8 N")
       ->check(CLI::Range(1, 16384));

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -115,8 +116,36 @@ TEST(Design, LensJsonRoundTrip) {
   // The reader's messages name the file and the field (appfab/io/json_fields.h).
   const std::string json_path = (dir / "lens.json").string();
   const nlohmann::json good = nlohmann::json::parse(read_file(json_path));
-  appfab::testing::expect_reader_errors({json_path, good, "appfab.lens", 1, "/setup/ior", "/fpts/rows/5/2"},
+  appfab::testing::expect_reader_errors({json_path, good, "appfab.lens", 2, "/setup/ior", "/fpts/rows/5/2"},
                                         [](const std::string& path) { read_lens_json(path); });
+  // Version 2 holds the views and the channels; a version 1 file (no eye offset, no views) still
+  // reads, as the one view of an eye above the lens centre.
+  EXPECT_EQ(good["version"], 2);
+  ASSERT_EQ(lf.views.size(), 1u);
+  EXPECT_EQ(lf.views[0].eye_mm, p.setup.eye_mm);
+  EXPECT_EQ(lf.channels, 1);
+  nlohmann::json v1 = good;
+  v1["version"] = 1;
+  v1.erase("views");
+  v1.erase("channels");
+  v1["setup"].erase("eye_dx_mm");
+  v1["setup"].erase("eye_dy_mm");
+  appfab::testing::write_json(json_path, v1);
+  const LensFile old = read_lens_json(json_path);
+  ASSERT_EQ(old.views.size(), 1u);
+  EXPECT_EQ(old.views[0].eye_dx_mm, 0.0);
+  EXPECT_EQ(old.views[0].eye_mm, p.setup.eye_mm);
+  EXPECT_EQ(old.surface.z_mm, r.surface.z_mm);
+  for (const auto& [field, value, says] : std::vector<std::tuple<std::string, nlohmann::json, std::string>>{
+           {"rotation_deg", 45, "views[0].rotation_deg: 45: must be 0, 90, 180 or 270"},
+           {"eye_mm", 30, "views[0]: eye_mm = 30: must be above the lens"},
+           {"source", -1, "views[0].source: "}}) {
+    nlohmann::json bad = good;
+    bad["views"][0][field] = value;
+    appfab::testing::write_json(json_path, bad);
+    const std::string e = appfab::testing::error_of([&] { read_lens_json(json_path); });
+    EXPECT_NE(e.find(says), std::string::npos) << e;
+  }
   nlohmann::json j = good;
   j["setup"]["ior"] = 0.5;
   appfab::testing::write_json(json_path, j);

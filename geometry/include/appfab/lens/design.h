@@ -11,11 +11,12 @@
 //      patch mosaic (the tiles filled with their patches, no optics).
 //   The lens must fit the stock: max thickness ≤ setup.max_thickness_mm, else Error(kInvalidArgument)
 //   naming max_thickness_mm and the thickness needed. Wall seconds per stage are in `seconds`.
-//   write_lens_files(dir, …): <dir>/lens.json ("appfab.lens" version 1, docs/formats.md: the set-up,
+//   write_lens_files(dir, …): <dir>/lens.json ("appfab.lens" version 2, docs/formats.md: the set-up
+//   with the eye's offset, the views (eye, source rotation, source and target index), the channels,
 //   the chosen FPTs, "surface": "surface.exr" — the exact samples, surface.h — and "heightmap":
 //   "heightmap.exr" — the regular-grid resampling for CAM), surface.exr, heightmap.exr.
-//   read_lens_json loads the set-up, FPTs and the exact surface. Errors: Error(kFormat) naming the
-//   file and field.
+//   read_lens_json loads the set-up, views, FPTs and the exact surface; it reads version 1 files
+//   too (the eye above the lens centre, one view). Errors: Error(kFormat) naming the file and field.
 //   render_shaded: the height field lit from the upper left (Lambert), gray, size × size.
 //   patch_heatmap: Fig. 4.7 — over the source image, how many facets' patches cover each source
 //   pixel, coloured blue (0) → red (max); the max is returned in *max_count.
@@ -40,6 +41,14 @@ namespace appfab::lens {
 // designs in all; what was given up is in DesignResult::thickness. When no attempt fits, or
 // without `automatic`, Error(kInvalidArgument) names max_thickness_mm, the thickness needed, what
 // was tried and the smallest max_thickness_mm that would work (the thinnest attempt).
+// One view of a lens (variants.h, §4.3.6): an eye (setup.h's eye_dx_mm, eye_dy_mm, eye_mm), the
+// source sources[source] turned counter-clockwise by rotation_deg, and the target it shows.
+struct LensView {
+  double eye_dx_mm = 0, eye_dy_mm = 0, eye_mm = 400.0;
+  int rotation_deg = 0;
+  int source = 0, target = 0;
+};
+
 struct ThicknessOptions {
   bool automatic = true;
   double min_base_mm = 5.0;  // a choice: a thinner slab bends and breaks when milled or handled
@@ -98,13 +107,17 @@ DesignResult design_from_match(const LensSetup& setup, MatchResult match, const 
 
 struct LensFile {
   LensSetup setup;
+  std::vector<LensView> views;  // version 1 files: the one view of the set-up's eye
+  int channels = 1;             // 3: designed for colour images
   std::vector<Fpt> chosen;
   LensSurface surface;
   std::string surface_path, heightmap_path;  // resolved
 };
 
+// views: the lens's views (nullptr: the set-up's eye alone); channels: 1 gray, 3 colour.
 void write_lens_files(const std::string& dir, const LensSetup& setup, const std::vector<Fpt>& chosen,
-                      const LensSurface& surface, const DesignResult* result);
+                      const LensSurface& surface, const DesignResult* result,
+                      const std::vector<LensView>* views = nullptr, int channels = 1);
 LensFile read_lens_json(const std::string& json_path);
 
 // The patch mosaic at the resampled target's size (p = tile pixels per facet).

@@ -36,12 +36,6 @@
 
 namespace appfab::lens {
 
-struct LensView {
-  double eye_dx_mm = 0, eye_dy_mm = 0, eye_mm = 400.0;
-  int rotation_deg = 0;
-  int source = 0, target = 0;
-};
-
 struct VariantOptions {
   DesignOptions design;
   int outer_iterations = 3;       // rounds of the Fig. 4.3 loop (several eyes only)

@@ -25,7 +25,7 @@
 namespace appfab {
 
 // "appfab.lens" (docs/formats.md): written by geometry/lens, read by lens and cam alike.
-inline constexpr int kLensFormatVersion = 1;
+inline constexpr int kLensFormatVersion = 2;  // 2: eye offset, views, channels (docs/formats.md)
 
 nlohmann::json parse_json(std::string_view text, const std::string& path);
 // The depth check of parse_json alone, for text parsed elsewhere (G-code set-up comments).
