@@ -85,5 +85,67 @@ TEST_F(LensCli, BadInputExitsOneNamingTheProblem) {
   EXPECT_EQ(r.exit_code, 2);  // --source missing: a usage error
 }
 
+// §4.3.6 from the command line: a two-rotation lens, every view in the report, the simulator
+// rendering each view of lens.json (version 2) again; and the variants' bad inputs.
+TEST_F(LensCli, RotationLensReportsAndRendersEveryView) {
+  auto r = run_command({appfab, "lens", "example", "--out", (dir / "ex").string(), "--size", "128"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string src = (dir / "ex" / "circles.png").string(), tgt = (dir / "ex" / "panda.png").string();
+  r = run_command({appfab,      "-q",    "lens",          "design", "--source",    src,
+                   "--target",  tgt,     "--target",      src,      "--rotations", "0,90",
+                   "--facets",  "8",     "--microfacets", "3",      "--out",       (dir / "d").string(),
+                   "--no-mesh", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto rep = read_json(dir / "d" / "report.json");
+  ASSERT_EQ(rep["views"].size(), 2u);
+  EXPECT_EQ(rep["views"][1]["rotation_deg"], 90);
+  EXPECT_EQ(rep["views"][1]["target"], 1);
+  EXPECT_TRUE(fs::exists(dir / "d" / "view_1.png"));
+  EXPECT_TRUE(fs::exists(dir / "d" / "target_1.png"));
+  EXPECT_EQ(rep["thickness_budget"]["attempts"], 1);
+  const auto lens = read_json(dir / "d" / "lens.json");
+  EXPECT_EQ(lens["version"], 2);
+  EXPECT_EQ(lens["views"].size(), 2u);
+  r = run_command({appfab, "-q", "lens", "simulate", "--lens", (dir / "d" / "lens.json").string(), "--source",
+                   src, "--target", (dir / "d" / "target.png").string(), "--target",
+                   (dir / "d" / "target_1.png").string(), "--out", (dir / "v.png").string(), "--views-out",
+                   (dir / "views").string(), "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto sim = nlohmann::json::parse(r.out);
+  ASSERT_EQ(sim["views"].size(), 2u);
+  for (int k = 0; k < 2; ++k)
+    EXPECT_NEAR(sim["views"][k]["psnr_db"].get<double>(), rep["views"][k]["psnr_db"].get<double>(), 0.05)
+        << k;
+  EXPECT_TRUE(fs::exists(dir / "views" / "view_1.png"));
+  EXPECT_TRUE(fs::exists(dir / "views" / "views.json"));
+
+  // Bad inputs: one message naming the problem, exit 1.
+  r = run_command({appfab, "lens", "example", "--out", (dir / "small").string(), "--size", "64"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string small = (dir / "small" / "circles.png").string();
+  const std::vector<std::pair<std::vector<std::string>, std::string>> bad = {
+      {{"--source", src, "--source", small, "--target", tgt},
+       "source 1: 64x64 differs from source 0 (128x128)"},
+      {{"--source", src, "--target", tgt, "--target", tgt, "--target", tgt, "--rotations", "0,90"},
+       "3 targets for 2 views"},
+      {{"--source", src, "--target", tgt, "--eye", "50,50,30"}, "eye_mm = 30: must be above the lens"},
+      {{"--source", src, "--target", tgt, "--view", "50,50,400", "--view", "80,50,35"},
+       "view 1 eye_mm = 35: must be above the lens"},
+      {{"--source", src, "--target", tgt, "--rotations", "0,45", "--target", tgt}, "--rotations = 45"}};
+  for (const auto& [args, says] : bad) {
+    std::vector<std::string> cmd = {appfab, "lens",      "design", "--facets",
+                                    "8",    "--no-mesh", "--out",  (dir / "bad").string()};
+    cmd.insert(cmd.end(), args.begin(), args.end());
+    r = run_command(cmd);
+    EXPECT_EQ(r.exit_code, 1) << says;
+    EXPECT_NE(r.err.find(says), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "bad")) << says;
+  }
+  r = run_command({appfab, "lens", "simulate", "--lens", (dir / "d" / "lens.json").string(), "--source", src,
+                   "--target", tgt, "--out", (dir / "v2.png").string()});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("shows 2 target(s), 1 given"), std::string::npos) << r.err;
+}
+
 }  // namespace
 }  // namespace appfab::testing
