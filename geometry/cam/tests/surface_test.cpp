@@ -159,9 +159,9 @@ TEST(Surface, ReadsTheLensJsonHeightmapField) {
   write_file_atomic(bad, R"({"format": "appfab.stl", "version": 1, "heightmap": "heightmap.exr"})");
   EXPECT_EQ(appfab::testing::error_of([&] { load_surface(bad); }),
             "'" + bad + "': format: 'appfab.stl' is not 'appfab.lens'");
-  write_file_atomic(bad, R"({"format": "appfab.lens", "version": 2, "heightmap": "heightmap.exr"})");
+  write_file_atomic(bad, R"({"format": "appfab.lens", "version": 3, "heightmap": "heightmap.exr"})");
   EXPECT_EQ(appfab::testing::error_of([&] { load_surface(bad); }),
-            "'" + bad + "': version: 2 is newer than this build reads (1); update appfab");
+            "'" + bad + "': version: 3 is newer than this build reads (2); update appfab");
   write_file_atomic(bad, R"({"format": "appfab.lens", "version": 1, "heightmap": 7})");
   EXPECT_EQ(appfab::testing::error_of([&] { load_surface(bad); }),
             "'" + bad + "': heightmap: must be a string, got number 7");
