@@ -308,8 +308,21 @@ void run_design(LensArgs& a) {
 
 void run_simulate(LensArgs& a) {
   require_complete_lens(a.lens);
-  const lens::LensFile lf = lens::read_lens_json(a.lens);
+  lens::LensFile lf = lens::read_lens_json(a.lens);
   const bool color = lf.channels == 3;
+  if (!a.eye.empty()) {  // one view, from another eye (view 0's source and rotation)
+    const lens::LensView e = parse_eye(a.eye, "--eye", lf.setup);
+    lens::LensView v = lf.views[0];
+    v.eye_dx_mm = e.eye_dx_mm;
+    v.eye_dy_mm = e.eye_dy_mm;
+    v.eye_mm = e.eye_mm;
+    try {
+      lens::view_setup(lf.setup, v).validate();
+    } catch (const Error& err) {
+      throw Error(ErrorCode::kInvalidArgument, "--eye = '" + a.eye + "': " + err.what());
+    }
+    lf.views = {v};
+  }
   int n_sources = 0, n_targets = 0;
   for (const lens::LensView& v : lf.views) {
     n_sources = std::max(n_sources, v.source + 1);
@@ -401,8 +414,25 @@ void run_example(LensArgs& a) {
           "must be in [8, 8192] pixels");
   make_directories(a.out, "--out");
   const std::filesystem::path dir(a.out);
-  write_png((dir / "circles.png").string(), lens::random_circles(a.example_size, 4 * a.example_size, a.seed));
-  write_png((dir / "panda.png").string(), lens::picture(a.example_size));
+  if (a.color) {
+    // Colour examples: three independent layers of circles as R, G, B; the panda tinted (R = panda,
+    // G = 0.8 panda, B = 1 - 0.6 panda: a warm panda on a blue ground).
+    const int n = a.example_size, c = 4 * a.example_size;
+    write_png((dir / "circles.png").string(),
+              lens::merge_planes({lens::random_circles(n, c, a.seed), lens::random_circles(n, c, a.seed + 1),
+                                  lens::random_circles(n, c, a.seed + 2)}));
+    const ImageF p = lens::picture(n);
+    ImageF g = p, b = p;
+    for (std::size_t k = 0; k < p.data.size(); ++k) {
+      g.data[k] = 0.8f * p.data[k];
+      b.data[k] = 1.0f - 0.6f * p.data[k];
+    }
+    write_png((dir / "panda.png").string(), lens::merge_planes({p, g, b}));
+  } else {
+    write_png((dir / "circles.png").string(),
+              lens::random_circles(a.example_size, 4 * a.example_size, a.seed));
+    write_png((dir / "panda.png").string(), lens::picture(a.example_size));
+  }
   std::cout << "written: " << (dir / "circles.png").string() << ", " << (dir / "panda.png").string() << "\n";
 }
 
@@ -509,6 +539,8 @@ void register_lens(CLI::App& app, Globals&) {
       ->capture_default_str();
   sim->add_option("--pupil-mm", a.pupil_mm, "Pupil diameter (mm)")->capture_default_str();
   sim->add_option("--seed", a.seed, "Pupil sampling seed")->capture_default_str();
+  sim->add_option("--eye", a.eye,
+                  "See view 0 from this eye X,Y,Z (mm, lens frame) instead of the lens's views");
   sim->add_flag("--fresnel", a.fresnel, "Fresnel losses");
   add_json_flag(sim, a.json);
   sim->callback([] { run_simulate(a); });
@@ -517,6 +549,7 @@ void register_lens(CLI::App& app, Globals&) {
   writes(ex->add_option("--out", a.out, "Output folder")->required(), {"/circles.png", "/panda.png"});
   ex->add_option("--size", a.example_size, "Image size (px)")->capture_default_str();
   ex->add_option("--seed", a.seed, "Circle seed")->capture_default_str();
+  ex->add_flag("--color", a.color, "Colour images (RGB circles, a tinted panda)");
   ex->callback([] { run_example(a); });
 }
 

@@ -10,6 +10,7 @@
 #include "appfab/core/progress.h"
 #include "appfab/lens/design.h"
 #include "appfab/lens/example.h"
+#include "appfab/lens/variants.h"
 #include "appfab/mesh/solid.h"
 
 namespace appfab::lens {
@@ -45,6 +46,27 @@ void BM_Design(benchmark::State& state) {
   state.counters["ssim"] = benchmark::Counter(ssim_value);
 }
 BENCHMARK(BM_Design)->Arg(32)->Arg(64)->Arg(128)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+
+// Fig. 4.14: a nine-view lens (circular cross, inner cone 1.15°), every view the panda; the
+// Fig. 4.3 outer loop included. Counters: every view's PSNR (worst and mean), rounds kept.
+void BM_DesignNineView(benchmark::State& state) {
+  Progress::set_global_enabled(false);
+  const int n = static_cast<int>(state.range(0)), size = 8 * n;
+  const Inputs in(size);
+  const LensSetup setup = setup_for(n);
+  const std::vector<LensView> views = circular_cross_views(setup, 1.15);
+  VariantOptions o;
+  VariantResult r;
+  for (auto _ : state) r = design_variant_lens(setup, {in.source}, {in.target}, views, o);
+  double worst = 1e9, mean = 0;
+  for (const ViewResult& v : r.views) worst = std::min(worst, v.psnr_db), mean += v.psnr_db / r.views.size();
+  for (const auto& [stage, sec] : r.design.seconds) state.counters["s_" + stage] = benchmark::Counter(sec);
+  state.counters["psnr_db_worst"] = worst;
+  state.counters["psnr_db_mean"] = mean;
+  state.counters["round_kept"] = r.rounds_kept;
+  state.counters["rounds"] = static_cast<double>(r.round_mean_psnr_db.size());
+}
+BENCHMARK(BM_DesignNineView)->Arg(32)->Arg(128)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 void BM_Matching(benchmark::State& state) {
   Progress::set_global_enabled(false);

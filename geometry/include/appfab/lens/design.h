@@ -9,8 +9,11 @@
 //   4. orientation ⇄ height alternation, then micro-facets (heights.h);
 //   5. the view is simulated at the resampled target's size and compared (PSNR, SSIM); so is the
 //      patch mosaic (the tiles filled with their patches, no optics).
-//   The lens must fit the stock: max thickness ≤ setup.max_thickness_mm, else Error(kInvalidArgument)
-//   naming max_thickness_mm and the thickness needed. Wall seconds per stage are in `seconds`.
+//   The lens must fit the stock: max thickness ≤ setup.max_thickness_mm; by default the designer
+//   meets it itself (ThicknessOptions below: a lower base, then a narrower search window; what it
+//   gave up in `thickness`, the set-up used in `setup`), else Error(kInvalidArgument) naming
+//   max_thickness_mm, the thickness needed and the smallest budget that works. design_lens is
+//   design_variant_lens (variants.h) with one view. Wall seconds per stage are in `seconds`.
 //   write_lens_files(dir, …): <dir>/lens.json ("appfab.lens" version 2, docs/formats.md: the set-up
 //   with the eye's offset, the views (eye, source rotation, source and target index), the channels,
 //   the chosen FPTs, "surface": "surface.exr" — the exact samples, surface.h — and "heightmap":
