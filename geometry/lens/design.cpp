@@ -241,12 +241,8 @@ LensFile read_lens_json(const std::string& json_path) {
       w.target = static_cast<int>(v["target"].integer(0, 1023));
       if (w.rotation_deg != 0 && w.rotation_deg != 90 && w.rotation_deg != 180 && w.rotation_deg != 270)
         v["rotation_deg"].fail(std::to_string(w.rotation_deg) + ": must be 0, 90, 180 or 270");
-      LensSetup seen = lf.setup;
-      seen.eye_dx_mm = w.eye_dx_mm;
-      seen.eye_dy_mm = w.eye_dy_mm;
-      seen.eye_mm = w.eye_mm;
       try {
-        seen.validate();
+        view_setup(lf.setup, w).validate();
       } catch (const Error& e) {
         v.fail(e.what());
       }

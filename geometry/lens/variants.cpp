@@ -222,7 +222,16 @@ class VariantDesigner {
     LensSetup thinnest_setup = cur;
     double floor_base = th.min_base_mm;
     bool rematch = true;
-    double matching_s = 0;
+    double matching_s = 0, prev_base = 0, prev_needed = 0;
+    // Then search window: flatter lenslets, fewer patches to choose from (to 0.001, as printed).
+    auto narrow_window = [&] {
+      if (cur.search_fraction <= th.min_search_fraction + 1e-12) return false;
+      cur.search_fraction =
+          std::max(th.min_search_fraction, std::round(cur.search_fraction * th.shrink * 1000) / 1000);
+      rematch = true;
+      prev_base = 0;  // a new window: a new thickness(base)
+      return true;
+    };
     for (int attempt = 1; attempt <= th.max_attempts; ++attempt) {
       if (rematch) {
         const auto t0 = std::chrono::steady_clock::now();
@@ -244,12 +253,7 @@ class VariantDesigner {
         }
         cur.base_thickness_mm = good;
         floor_base = good;
-        if (cur.search_fraction > th.min_search_fraction + 1e-12) {
-          cur.search_fraction =
-              std::max(th.min_search_fraction, std::round(cur.search_fraction * th.shrink * 1000) / 1000);
-          rematch = true;
-          continue;
-        }
+        if (narrow_window()) continue;
         break;
       }
       const double needed = r.design.surface.max_z();
@@ -282,20 +286,22 @@ class VariantDesigner {
       }
       ts.base_thickness_mm = cur.base_thickness_mm;
       if (cur.base_thickness_mm > std::max(floor_base, th.min_base_mm) + 1e-9) {
-        // Give up base first: the same patches, the whole lens lower (its relief grows a little
-        // as the slab thins, hence the 10 % margin).
-        cur.base_thickness_mm =
-            std::max(std::max(floor_base, th.min_base_mm),
-                     cur.base_thickness_mm - 1.1 * (needed - cur.max_thickness_mm) - 0.01);
+        // Give up base first: the same patches, the whole lens lower. The relief grows as the slab
+        // thins, so the thickness falls by less than the base: step by the secant of
+        // thickness(base) over the last two bases (slope 1 at first), and 1 % further.
+        double slope = 1.0;
+        if (prev_base > cur.base_thickness_mm)
+          slope = std::clamp((prev_needed - needed) / (prev_base - cur.base_thickness_mm), 0.05, 1.0);
+        prev_base = cur.base_thickness_mm;
+        prev_needed = needed;
+        // (to 0.01 mm below, so that the error's suggestion, printed to 0.01 mm, is the design made.)
+        cur.base_thickness_mm = std::max(
+            std::max(floor_base, th.min_base_mm),
+            std::floor((cur.base_thickness_mm - 1.01 * (needed - cur.max_thickness_mm) / slope) * 100) / 100 -
+                0.01);
         continue;
       }
-      if (cur.search_fraction > th.min_search_fraction + 1e-12) {
-        // Then search window: flatter lenslets, fewer patches to choose from.
-        cur.search_fraction =
-            std::max(th.min_search_fraction, std::round(cur.search_fraction * th.shrink * 1000) / 1000);
-        rematch = true;
-        continue;
-      }
+      if (narrow_window()) continue;
       break;
     }
     // The thinnest design tried fits a budget of its thickness, made with its base and window.
