@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -54,6 +55,20 @@ TEST(Variants, RotateSourceTurnsCounterClockwise) {
   EXPECT_EQ(rotate_source(rotate_source(a, 90), 90).data, rotate_source(a, 180).data);
   EXPECT_THROW(rotate_source(a, 45), Error);
   EXPECT_THROW(rotate_source(ImageF(4, 3, 1), 90), Error);
+}
+
+// Colour PSNR: the MSE over all channels; SSIM: the mean of the channels' (each Wang et al. 2004's
+// closed form for constant images, (2·μa·μb + C1)/(μa² + μb² + C1), C1 = 0.01²).
+TEST(Variants, ColourPsnrAndSsimOfKnownImages) {
+  ImageF a(16, 16, 3, 0.5f), b(16, 16, 3);
+  const float offset[3] = {0.1f, 0.2f, 0.3f};
+  for (std::size_t k = 0; k < b.data.size(); ++k) b.data[k] = 0.5f + offset[k % 3];
+  const double mse = (0.01 + 0.04 + 0.09) / 3;
+  EXPECT_NEAR(image_psnr_db(a, b), -10 * std::log10(mse), 1e-4);
+  double expected = 0;
+  for (float o : offset) expected += (2 * 0.5 * (0.5 + o) + 1e-4) / (0.25 + (0.5 + o) * (0.5 + o) + 1e-4) / 3;
+  EXPECT_NEAR(image_ssim(a, b), expected, 1e-5);
+  EXPECT_THROW(image_psnr_db(a, ImageF(16, 16, 1)), Error);
 }
 
 // Fig. 3.2: one lens, the source turned by 0/90/180/270°, four targets.
