@@ -129,6 +129,14 @@ ImageF resample_area(const ImageF& in, double x0_px, double y0_px, double pitch_
   return out;
 }
 
+void require_same_size(const std::string& what, std::size_t k, const ImageF& image, const ImageF& first) {
+  if (image.width == first.width && image.height == first.height) return;
+  auto size = [](const ImageF& i) { return std::to_string(i.width) + "x" + std::to_string(i.height); };
+  throw Error(ErrorCode::kInvalidArgument, what + " " + std::to_string(k) + ": " + size(image) +
+                                               " differs from " + what + " 0 (" + size(first) + "): every " +
+                                               what + " of one lens must have the same size");
+}
+
 MatchResult match_facets(const LensSetup& setup, const ImageF& source, const ImageF& target,
                          const MatchingOptions& options) {
   return match_pairs(setup, {{&source, &target}}, options);
@@ -148,17 +156,8 @@ MatchResult match_pairs(const LensSetup& setup, const std::vector<MatchPair>& pa
             "match_facets: the target" + pk + " must be a non-empty gray image");
     // §4.3.6: every pair is scored at the same patch position, so all sources lie the same way
     // under the lens and all targets are cut into the same tiles.
-    const ImageF &s0 = *pairs[0].source, &t0 = *pairs[0].target, &s = *pairs[k].source, &t = *pairs[k].target;
-    if (s.width != s0.width || s.height != s0.height)
-      throw Error(ErrorCode::kInvalidArgument,
-                  "source" + pk + ": " + std::to_string(s.width) + "x" + std::to_string(s.height) +
-                      " differs from source 0 (" + std::to_string(s0.width) + "x" +
-                      std::to_string(s0.height) + "): every source of one lens must have the same size");
-    if (t.width != t0.width || t.height != t0.height)
-      throw Error(ErrorCode::kInvalidArgument,
-                  "target" + pk + ": " + std::to_string(t.width) + "x" + std::to_string(t.height) +
-                      " differs from target 0 (" + std::to_string(t0.width) + "x" +
-                      std::to_string(t0.height) + "): every target of one lens must have the same size");
+    require_same_size("source", k, *pairs[k].source, *pairs[0].source);
+    require_same_size("target", k, *pairs[k].target, *pairs[0].target);
   }
   const ImageF& source = *pairs[0].source;
   const ImageF& target = *pairs[0].target;

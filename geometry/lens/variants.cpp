@@ -326,12 +326,7 @@ class VariantDesigner {
       require(sources[k].channels == 1 || sources[k].channels == 3,
               "source " + std::to_string(k) + " channels", sources[k].channels,
               "must be 1 (gray) or 3 (colour)");
-      if (sources[k].width != sources[0].width || sources[k].height != sources[0].height)
-        throw Error(ErrorCode::kInvalidArgument,
-                    "source " + std::to_string(k) + ": " + std::to_string(sources[k].width) + "x" +
-                        std::to_string(sources[k].height) + " differs from source 0 (" +
-                        std::to_string(sources[0].width) + "x" + std::to_string(sources[0].height) +
-                        "): every source of one lens must have the same size");
+      require_same_size("source", k, sources[k], sources[0]);
       require(sources[k].channels == sources[0].channels,
               "source " + std::to_string(k) + ": gray and colour images cannot be mixed");
     }
@@ -341,12 +336,7 @@ class VariantDesigner {
               "target " + std::to_string(k) + ": gray and colour images cannot be mixed (" +
                   std::to_string(targets[k].channels) + " vs the sources' " +
                   std::to_string(sources[0].channels) + " channels)");
-      if (targets[k].width != targets[0].width || targets[k].height != targets[0].height)
-        throw Error(ErrorCode::kInvalidArgument,
-                    "target " + std::to_string(k) + ": " + std::to_string(targets[k].width) + "x" +
-                        std::to_string(targets[k].height) + " differs from target 0 (" +
-                        std::to_string(targets[0].width) + "x" + std::to_string(targets[0].height) +
-                        "): every target of one lens must have the same size");
+      require_same_size("target", k, targets[k], targets[0]);
     }
     std::vector<bool> shown(targets.size(), false);
     for (std::size_t v = 0; v < views_.size(); ++v) {

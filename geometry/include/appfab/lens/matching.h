@@ -19,6 +19,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "appfab/io/image.h"
@@ -68,6 +69,10 @@ struct MatchPair {
 };
 MatchResult match_pairs(const LensSetup& setup, const std::vector<MatchPair>& pairs,
                         const MatchingOptions& options);
+
+// Error(kInvalidArgument) "<what> <k>: WxH differs from <what> 0 (WxH): every <what> of one lens
+// must have the same size" unless `image` is as large as `first`.
+void require_same_size(const std::string& what, std::size_t k, const ImageF& image, const ImageF& first);
 
 // Area-filtered resampling of a gray image: output pixel (c, r) averages the input over the
 // pitch_x × pitch_y (input pixels) rectangle centred at input coords (x0 + (c+0.5)·pitch_x,
