@@ -223,7 +223,7 @@ TEST(Variants, BadInputsNameTheProblem) {
 TEST(Variants, ThicknessBudgetMetOrExplained) {
   LensSetup s = small_setup();
   s.max_thickness_mm = 27.0;  // a tight budget: these pairs need ~30 mm at the default 20 mm base
-  int fitted_by_giving_up = 0;
+  int fitted_by_giving_up = 0, narrowed = 0;
   for (int seed = 1; seed <= 3; ++seed) {
     const ImageF src = random_circles(kSrc, 120, 40 + seed);
     const ImageF tgt = picture(kTgt);
@@ -250,9 +250,11 @@ TEST(Variants, ThicknessBudgetMetOrExplained) {
       EXPECT_FALSE(r.design.thickness.gave_up.empty()) << seed;
       EXPECT_GT(r.design.thickness.needed_first_mm, s.max_thickness_mm) << seed;
       EXPECT_LT(r.design.setup.base_thickness_mm, s.base_thickness_mm) << seed;
+      if (r.design.setup.search_fraction < s.search_fraction) ++narrowed;
     }
   }
   EXPECT_GE(fitted_by_giving_up, 1);
+  EXPECT_GE(narrowed, 1);  // the base alone was not enough for some pair: the window narrowed too
 }
 
 TEST(Variants, ThicknessBudgetThatCannotBeMetNamesTheSmallestThatWorks) {
