@@ -489,8 +489,10 @@ void register_lens(CLI::App& app, Globals&) {
   design->add_option("--samples-per-facet", a.design.heights.samples_per_facet,
                      "Surface samples per facet side (0: microfacets)");
   // Variants (§4.3.6), colour and the thickness budget.
-  design->add_option("--eye", a.eye,
-                     "Eye position X,Y,Z in the lens frame (mm; default: above the centre at --eye-mm)");
+  design
+      ->add_option("--eye", a.eye,
+                   "Eye position X,Y,Z in the lens frame (mm); default: above the centre at --eye-mm")
+      ->excludes(design->get_option("--eye-mm"));
   design->add_option("--view", a.view_eyes,
                      "A further eye X,Y,Z (mm) of a multi-view lens; repeat (replaces --eye)");
   design->add_option("--views", a.layout, "Eye layout: cross9 (Fig. 4.14: nine eyes on a circular cross)");
