@@ -1,6 +1,7 @@
 # Steganographic lens design (spec ch. 4): matching, orientation, annealing, heights, simulator.
 appfab_add_library(lens
   SOURCES setup.cpp optics.cpp matching.cpp anneal.cpp heights.cpp surface.cpp simulate.cpp design.cpp
+          variants.cpp
           example.cpp
   INCLUDE_DIR ${APPFAB_GEOMETRY_INCLUDE_DIR}
   PUBLIC_LIBS appfab::core appfab::io Eigen3::Eigen
@@ -8,7 +9,7 @@ appfab_add_library(lens
 
 appfab_add_test(lens_tests
   SOURCES tests/optics_test.cpp tests/matching_test.cpp tests/anneal_test.cpp tests/heights_test.cpp
-          tests/simulate_test.cpp tests/design_test.cpp
+          tests/simulate_test.cpp tests/design_test.cpp tests/variants_test.cpp
   LIBS appfab::lens)
 if(TARGET lens_tests)
   target_link_libraries(lens_tests PRIVATE appfab_test_support)

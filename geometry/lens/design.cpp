@@ -10,10 +10,21 @@
 #include "appfab/io/atomic_file.h"
 #include "appfab/io/json_fields.h"
 #include "appfab/io/json_file.h"
+#include "appfab/lens/variants.h"
 
 namespace appfab::lens {
 
+void ThicknessOptions::validate() const {
+  require(std::isfinite(min_base_mm) && min_base_mm > 0, "thickness min_base_mm", min_base_mm, "must be > 0");
+  require(std::isfinite(min_search_fraction) && min_search_fraction > 0 && min_search_fraction <= 1,
+          "thickness min_search_fraction", min_search_fraction, "must be in (0, 1]");
+  require(std::isfinite(shrink) && shrink > 0 && shrink < 1, "thickness shrink", shrink, "must be in (0, 1)");
+  require(max_attempts >= 1 && max_attempts <= 100, "thickness max_attempts", max_attempts,
+          "must be in [1, 100]");
+}
+
 void DesignOptions::validate() const {
+  thickness.validate();
   matching.validate();
   annealing.validate();
   heights.validate();
@@ -28,21 +39,34 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 DesignResult design_lens(const LensSetup& setup, const ImageF& source, const ImageF& target,
                          const DesignOptions& options) {
+  // The single view: the variant pipeline with one view (variants.h), which also meets the
+  // thickness budget (thickness.h).
+  LensView view;
+  view.eye_dx_mm = setup.eye_dx_mm;
+  view.eye_dy_mm = setup.eye_dy_mm;
+  view.eye_mm = setup.eye_mm;
+  VariantOptions vo;
+  vo.design = options;
+  return design_variant_lens(setup, {source}, {target}, {view}, vo).design;
+}
+
+DesignResult design_from_match(const LensSetup& setup, MatchResult match, const ImageF* source,
+                               const DesignOptions& options, const std::vector<double>* start_heights_mm) {
   setup.validate();
   options.validate();
   const int n = setup.facets;
   const std::size_t nf = static_cast<std::size_t>(n) * n;
+  require(match.facets == n && match.lists.size() == nf, "design_from_match: N² FPT lists needed");
+  require(!start_heights_mm || start_heights_mm->size() == nf, "design_from_match: N² start heights needed");
   const Vec3 eye = eye_position(setup);
   DesignResult r;
+  r.match = std::move(match);
 
-  // 1. facet–patch matching (§4.3.2)
+  // 2. orientation of the best FPTs on the flat lens (§4.3.3), or at the heights of the previous
+  // round of the outer loop (Fig. 4.3); drop unreachable FPTs.
   auto t0 = std::chrono::steady_clock::now();
-  r.match = match_facets(setup, source, target, options.matching);
-  r.seconds["matching"] = seconds_since(t0);
-
-  // 2. orientation of the best FPTs on the flat lens (§4.3.3); drop unreachable FPTs.
-  t0 = std::chrono::steady_clock::now();
-  std::vector<double> heights(nf, setup.base_thickness_mm);
+  std::vector<double> heights =
+      start_heights_mm ? *start_heights_mm : std::vector<double>(nf, setup.base_thickness_mm);
   std::vector<Vec3> normals(nf);
   std::vector<int> choice(nf, 0);
   for (std::size_t f = 0; f < nf; ++f) {
@@ -83,21 +107,19 @@ DesignResult design_lens(const LensSetup& setup, const ImageF& source, const Ima
   r.facet_heights_mm = heights;
   r.facet_normals = normals;
   r.seconds["heights"] = seconds_since(t0);
-  if (r.surface.max_z() > setup.max_thickness_mm)
-    throw Error(ErrorCode::kInvalidArgument,
-                "max_thickness_mm = " + std::to_string(setup.max_thickness_mm) + ": the lens needs " +
-                    std::to_string(r.surface.max_z()) +
-                    " mm (raise it, lower base_thickness_mm, or narrow search_fraction)");
+  // The thickness budget is checked by the caller (thickness.h), which may lower the base or
+  // narrow the search window and design again.
+  if (!source) return r;
 
   // 5. simulate the view (§4.2) and compare with the target
   t0 = std::chrono::steady_clock::now();
   SimulateOptions so = options.simulate;
   so.width_px = r.match.target.width;
   so.height_px = r.match.target.height;
-  r.view = simulate_view(r.surface, source, so).view;
+  r.view = simulate_view(r.surface, *source, so).view;
   r.psnr_db = psnr_db(r.view, r.match.target);
   r.ssim = ssim(r.view, r.match.target);
-  r.mosaic = patch_mosaic(setup, source, r.chosen, r.match.tile_px);
+  r.mosaic = patch_mosaic(setup, *source, r.chosen, r.match.tile_px);
   r.mosaic_psnr_db = psnr_db(r.mosaic, r.match.target);
   r.seconds["simulate"] = seconds_since(t0);
   return r;
@@ -113,6 +135,8 @@ nlohmann::json setup_json(const LensSetup& s) {
           {"ior", s.ior},
           {"source_gap_mm", s.source_gap_mm},
           {"eye_mm", s.eye_mm},
+          {"eye_dx_mm", s.eye_dx_mm},
+          {"eye_dy_mm", s.eye_dy_mm},
           {"base_thickness_mm", s.base_thickness_mm},
           {"max_thickness_mm", s.max_thickness_mm},
           {"source_width_mm", s.source_width_mm},
@@ -123,7 +147,9 @@ nlohmann::json setup_json(const LensSetup& s) {
 }  // namespace
 
 void write_lens_files(const std::string& dir, const LensSetup& setup, const std::vector<Fpt>& chosen,
-                      const LensSurface& surface, const DesignResult* result) {
+                      const LensSurface& surface, const DesignResult* result,
+                      const std::vector<LensView>* views, int channels) {
+  require(channels == 1 || channels == 3, "write_lens_files: channels", channels, "must be 1 or 3");
   setup.validate();
   require(chosen.size() == static_cast<std::size_t>(setup.facets) * setup.facets,
           "write_lens_files: one FPT per facet needed");
@@ -134,6 +160,26 @@ void write_lens_files(const std::string& dir, const LensSetup& setup, const std:
   doc["format"] = "appfab.lens";
   doc["version"] = kLensVersion;
   doc["setup"] = setup_json(setup);
+  // Version 2: the views (§4.3.6) and the channel count.
+  nlohmann::json vs = nlohmann::json::array();
+  if (views) {
+    for (const LensView& v : *views)
+      vs.push_back({{"eye_dx_mm", v.eye_dx_mm},
+                    {"eye_dy_mm", v.eye_dy_mm},
+                    {"eye_mm", v.eye_mm},
+                    {"rotation_deg", v.rotation_deg},
+                    {"source", v.source},
+                    {"target", v.target}});
+  } else {
+    vs.push_back({{"eye_dx_mm", setup.eye_dx_mm},
+                  {"eye_dy_mm", setup.eye_dy_mm},
+                  {"eye_mm", setup.eye_mm},
+                  {"rotation_deg", 0},
+                  {"source", 0},
+                  {"target", 0}});
+  }
+  doc["views"] = vs;
+  doc["channels"] = channels;
   doc["surface"] = "surface.exr";
   doc["heightmap"] = "heightmap.exr";
   doc["surface_grid"] = {{"samples_per_side", surface.samples},
@@ -156,7 +202,7 @@ void write_lens_files(const std::string& dir, const LensSetup& setup, const std:
 
 LensFile read_lens_json(const std::string& json_path) {
   const nlohmann::json j = read_json_file(json_path);
-  check_header(j, json_path, "appfab.lens", kLensVersion);
+  const int version = check_header(j, json_path, "appfab.lens", kLensVersion);
   const JsonField doc(j, json_path);
   LensFile lf;
   const JsonField s = doc["setup"].object();
@@ -166,6 +212,10 @@ LensFile read_lens_json(const std::string& json_path) {
   lf.setup.ior = s["ior"].number();
   lf.setup.source_gap_mm = s["source_gap_mm"].number();
   lf.setup.eye_mm = s["eye_mm"].number();
+  if (version >= 2) {  // version 1: the eye above the lens centre
+    lf.setup.eye_dx_mm = s["eye_dx_mm"].number();
+    lf.setup.eye_dy_mm = s["eye_dy_mm"].number();
+  }
   lf.setup.base_thickness_mm = s["base_thickness_mm"].number();
   lf.setup.max_thickness_mm = s["max_thickness_mm"].number();
   lf.setup.source_width_mm = s["source_width_mm"].number();
@@ -175,6 +225,35 @@ LensFile read_lens_json(const std::string& json_path) {
     lf.setup.validate();
   } catch (const Error& e) {
     s.fail(e.what());
+  }
+  if (version >= 2) {
+    const JsonField vs = doc["views"].array();
+    if (vs.size() == 0) vs.fail("must hold at least one view");
+    if (vs.size() > 1024) vs.fail("has " + std::to_string(vs.size()) + " views, at most 1024");
+    for (std::size_t k = 0; k < vs.size(); ++k) {
+      const JsonField v = vs[k].object();
+      LensView w;
+      w.eye_dx_mm = v["eye_dx_mm"].number();
+      w.eye_dy_mm = v["eye_dy_mm"].number();
+      w.eye_mm = v["eye_mm"].number();
+      w.rotation_deg = v["rotation_deg"].int32();
+      w.source = static_cast<int>(v["source"].integer(0, 1023));
+      w.target = static_cast<int>(v["target"].integer(0, 1023));
+      if (w.rotation_deg != 0 && w.rotation_deg != 90 && w.rotation_deg != 180 && w.rotation_deg != 270)
+        v["rotation_deg"].fail(std::to_string(w.rotation_deg) + ": must be 0, 90, 180 or 270");
+      try {
+        view_setup(lf.setup, w).validate();
+      } catch (const Error& e) {
+        v.fail(e.what());
+      }
+      lf.views.push_back(w);
+    }
+    lf.channels = static_cast<int>(doc["channels"].integer(1, 3));
+    if (lf.channels == 2) doc["channels"].fail("2: must be 1 (gray) or 3 (colour)");
+  } else {
+    LensView w;
+    w.eye_mm = lf.setup.eye_mm;
+    lf.views.push_back(w);
   }
   const JsonField rows = doc["fpts"]["rows"];
   if (rows.size() != static_cast<std::size_t>(lf.setup.facets) * lf.setup.facets)
