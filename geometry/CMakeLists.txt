@@ -1,6 +1,7 @@
-# Geometry: lens design, meshes, toolpaths. Depends on sdk/core and sdk/io only, never on device code.
+# Geometry: lens design, meshes, toolpaths, granular media. Depends on sdk/core and sdk/io (granular also
+# on sdk/optics), never on device code.
 set(APPFAB_GEOMETRY_INCLUDE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/include)
-foreach(module lens mesh cam)
+foreach(module lens mesh cam granular)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

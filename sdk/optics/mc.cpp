@@ -17,6 +17,7 @@
 #include "appfab/core/error.h"
 #include "appfab/core/progress.h"
 #include "appfab/optics/fresnel.h"
+#include "appfab/optics/rng.h"
 
 namespace appfab::optics {
 namespace {
@@ -25,39 +26,6 @@ constexpr std::uint64_t kChunkPhotons = 16384;
 constexpr double kRouletteThreshold = 1e-4;  // MCML §3.9
 constexpr double kRouletteSurvival = 0.1;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-// SplitMix64 (Steele, Lea & Flood 2014) to seed xoshiro256++ (Blackman & Vigna 2018).
-std::uint64_t splitmix64(std::uint64_t& state) {
-  std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
-
-class Rng {
- public:
-  Rng(std::uint64_t seed, std::uint64_t stream) {
-    std::uint64_t st = seed ^ (0xd1b54a32d192ed03ULL * (stream + 1));
-    for (auto& v : s_) v = splitmix64(st);
-  }
-  std::uint64_t next() {
-    const std::uint64_t result = rotl(s_[0] + s_[3], 23) + s_[0];
-    const std::uint64_t t = s_[1] << 17;
-    s_[2] ^= s_[0];
-    s_[3] ^= s_[1];
-    s_[1] ^= s_[2];
-    s_[0] ^= s_[3];
-    s_[2] ^= t;
-    s_[3] = rotl(s_[3], 45);
-    return result;
-  }
-  // Uniform in (0, 1): never 0 (log) and never 1.
-  double uniform() { return (double(next() >> 11) + 0.5) * 0x1.0p-53; }
-
- private:
-  static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
-  std::uint64_t s_[4];
-};
 
 // Unpolarised Fresnel reflectance and refracted cosine, no argument checks (hot loop).
 inline double fresnel_fast(double n1, double n2, double ci, double& ct) {

@@ -1,0 +1,15 @@
+# Granular media (spec ch. 5): grain statistics, volumetric path tracing and the diffusion switch.
+# Uses sdk/optics (random streams), geometry/mesh (closed-mesh checks) and CGAL's AABB tree (shape.cpp).
+appfab_add_library(granular
+  SOURCES phase.cpp shape.cpp diffusion.cpp vpt.cpp
+  INCLUDE_DIR ${APPFAB_GEOMETRY_INCLUDE_DIR}
+  PUBLIC_LIBS appfab::core appfab::io appfab::optics appfab::mesh
+  PRIVATE_LIBS CGAL::CGAL)
+find_package(Threads REQUIRED)
+target_link_libraries(appfab_granular PRIVATE Threads::Threads)
+
+appfab_add_test(granular_tests
+  SOURCES tests/phase_test.cpp tests/vpt_test.cpp tests/diffusion_test.cpp
+  LIBS appfab::granular appfab::optics)
+
+appfab_add_benchmark(bench_granular SOURCES bench/bench_granular.cpp LIBS appfab::granular appfab::optics)
