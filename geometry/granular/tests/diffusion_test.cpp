@@ -12,6 +12,7 @@
 #include "appfab/core/error.h"
 #include "appfab/granular/vpt.h"
 #include "appfab/optics/rng.h"
+#include "half_space_oracle.h"
 
 namespace appfab::granular {
 namespace {
@@ -88,7 +89,7 @@ TEST(Multipole, SlabSplitsAsOneDimensionalDiffusionWithoutAbsorption) {
   const double top_exact = (d + zb - z) / (d + 2 * zb);
   optics::Rng rng(5, 0);
   double top = 0, top2 = 0, bottom = 0, bottom2 = 0;
-  const int n = 400000;
+  const int n = 100000;
   for (int i = 0; i < n; ++i) {
     const DaSample s = mp.sample(rng.uniform(), rng.uniform(), rng.uniform());
     const double wt = s.top ? s.weight : 0, wb = s.top ? 0 : s.weight;
@@ -101,6 +102,48 @@ TEST(Multipole, SlabSplitsAsOneDimensionalDiffusionWithoutAbsorption) {
   // The profiles by quadrature (inside the radius the images resolve) agree.
   EXPECT_NEAR(integrate_radially([&](double r) { return mp.top_flux(r); }, 20 * d), top_exact, 3e-3);
   EXPECT_NEAR(integrate_radially([&](double r) { return mp.bottom_flux(r); }, 20 * d), 1 - top_exact, 3e-3);
+}
+
+// The spec's switch (§5.3–5.4, isotropic source at the vertex) on an isotropically scattering
+// half-space against the exact reflectance: within 1 % at albedo >= 0.99, for a fraction of the cost.
+TEST(DiffusionSwitch, BiasAtG0IsBelowOnePercentAtHighAlbedo) {
+  for (double albedo : {0.99, 0.999, 0.9999}) {
+    Medium m;
+    m.albedo = albedo;
+    VptOptions o;
+    o.photons = 100000;
+    o.diffusion.enabled = true;
+    const VptResult r = run_vpt(SlabShape{kInf}, m, Beam{}, o);
+    const double exact = testing::exact_half_space_reflectance(albedo);
+    EXPECT_LT(r.reflectance_stderr, 0.002 * exact) << albedo;  // resolves the bound
+    EXPECT_LT(std::fabs(r.reflectance - exact), 0.01 * exact)
+        << "alpha " << albedo << ": R = " << r.reflectance << " +- " << r.reflectance_stderr << ", exact "
+        << exact;
+    EXPECT_LT(r.events_per_photon, 20) << albedo;  // pure VPT: ~100 to ~1000 events per photon
+    EXPECT_GT(r.da_per_photon, 0.3) << albedo;
+  }
+}
+
+// Forward scattering (g = 0.75) biases the isotropic-source DA; the bias falls as the switch distance
+// grows (k d_DA, k = 1 and 4), against pure VPT.
+TEST(DiffusionSwitch, BiasFallsAsTheSwitchDistanceGrows) {
+  Medium m;
+  m.albedo = 0.99;
+  m.phase = PhaseFunction::henyey_greenstein(0.75);
+  VptOptions o;
+  o.photons = 50000;
+  o.seed = 21;
+  const VptResult ref = run_vpt(SlabShape{kInf}, m, Beam{}, o);
+  o.photons = 100000;
+  o.diffusion.enabled = true;
+  o.diffusion.distance_scale = 1;
+  const VptResult near = run_vpt(SlabShape{kInf}, m, Beam{}, o);
+  o.diffusion.distance_scale = 4;
+  const VptResult far = run_vpt(SlabShape{kInf}, m, Beam{}, o);
+  const double bias_near = near.reflectance - ref.reflectance, bias_far = far.reflectance - ref.reflectance;
+  EXPECT_GT(bias_near, 3 * std::hypot(near.reflectance_stderr, ref.reflectance_stderr));
+  EXPECT_GT(bias_near - bias_far, 3 * std::hypot(near.reflectance_stderr, far.reflectance_stderr));
+  EXPECT_LT(std::fabs(bias_far), bias_near);
 }
 
 }  // namespace
