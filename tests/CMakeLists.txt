@@ -92,3 +92,7 @@ add_dependencies(color_cli_tests appfab)
 appfab_add_test(perceptual_cli_tests SOURCES perceptual/perceptual_cli_test.cpp
   LIBS appfab_test_support appfab::io nlohmann_json::nlohmann_json)
 add_dependencies(perceptual_cli_tests appfab)
+
+# appfab granular (spec ch. 5, geometry/granular/README.md).
+appfab_add_test(granular_cli_tests SOURCES granular/granular_cli_test.cpp LIBS appfab_test_support nlohmann_json::nlohmann_json)
+add_dependencies(granular_cli_tests appfab)

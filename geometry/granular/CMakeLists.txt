@@ -1,7 +1,7 @@
 # Granular media (spec ch. 5): grain statistics, volumetric path tracing and the diffusion switch.
 # Uses sdk/optics (random streams), geometry/mesh (closed-mesh checks) and CGAL's AABB tree (shape.cpp).
 appfab_add_library(granular
-  SOURCES phase.cpp shape.cpp diffusion.cpp vpt.cpp grain.cpp
+  SOURCES phase.cpp shape.cpp diffusion.cpp vpt.cpp grain.cpp grain_file.cpp
   INCLUDE_DIR ${APPFAB_GEOMETRY_INCLUDE_DIR}
   PUBLIC_LIBS appfab::core appfab::io appfab::optics appfab::mesh
   PRIVATE_LIBS CGAL::CGAL)

@@ -38,7 +38,7 @@ struct MeshShape::Impl {
   std::vector<Vec3> normals;
   Tree tree;
   double volume_mm3 = 0;
-  double epsilon_mm = 0;  // 1e-9 of the bounding box's diagonal
+  double epsilon_mm = 0;  // 1e-7 of the bounding box's diagonal
 };
 
 namespace {
@@ -52,7 +52,13 @@ bool first_crossing(const MeshShape::Impl& m, const Vec3& p, const Vec3& d, int 
   const K::Ray_3 ray(K::Point_3(p[0] + e * d[0], p[1] + e * d[1], p[2] + e * d[2]),
                      K::Vector_3(d[0], d[1], d[2]));
   const Iterator begin = m.triangles.begin();
-  const auto skip_fn = [&](const Iterator& it) { return int(it - begin) == skip; };
+  // Skip the face the point lies on, and faces parallel to the ray (a ray in a face's plane grazes it,
+  // it does not cross it: at a vertex or edge of a box the side faces would otherwise stop it at t = 0).
+  const auto skip_fn = [&](const Iterator& it) {
+    const int f = int(it - begin);
+    const Vec3& n = m.normals[std::size_t(f)];
+    return f == skip || std::fabs(n[0] * d[0] + n[1] * d[1] + n[2] * d[2]) < 1e-12;
+  };
   const auto result = m.tree.first_intersection(ray, skip_fn);
   if (!result) return false;
   const K::Point_3* q = boost::get<K::Point_3>(&result->first);
@@ -134,6 +140,7 @@ bool MeshShape::inside(const Vec3& p) const {
 }
 
 const Vec3& MeshShape::face_normal(int face) const { return impl_->normals.at(std::size_t(face)); }
+double MeshShape::tolerance_mm() const { return impl_->epsilon_mm; }
 std::size_t MeshShape::faces() const { return impl_->triangles.size(); }
 double MeshShape::volume_mm3() const { return impl_->volume_mm3; }
 

@@ -219,7 +219,9 @@ class Tracer {
              Tally& t) const {
     if constexpr (!Geom::kConvex) {
       Hit again;
-      if (geom_.enter(h.point, u, h.face, again)) {
+      // A real re-entry crosses a gap; a hit within 10 ray offsets is the exit's own surface
+      // (an edge shared by two faces), which would make the path bounce in place.
+      if (geom_.enter(h.point, u, h.face, again) && again.t_mm > 10 * geom_.m->tolerance_mm()) {
         p = again.point;
         face = again.face;
         return true;

@@ -48,3 +48,7 @@ target_link_libraries(appfab PRIVATE appfab::perceptual)
 
 # glog (Ceres' logger): main() keeps it quiet below FATAL; the fitters report failures as appfab::Error.
 target_link_libraries(appfab PRIVATE glog::glog)
+
+# granular (spec ch. 5, geometry/granular/README.md): grains, media, VPT with the diffusion switch.
+target_sources(appfab PRIVATE cmd_granular.cpp)
+target_link_libraries(appfab PRIVATE appfab::granular appfab::cam)

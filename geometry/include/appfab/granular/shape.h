@@ -58,6 +58,9 @@ class MeshShape {
   const Vec3& face_normal(int face) const;  // outward unit normal of a face
   std::size_t faces() const;
   double volume_mm3() const;
+  // The ray offset of the queries: 1e-7 of the bounding box's diagonal (a hit closer than ten
+  // times it is the point's own surface, not a gap: vpt.h's re-entry ignores it).
+  double tolerance_mm() const;
 
   struct Impl;
 
