@@ -54,18 +54,16 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // ---- boundaries (shape.h) as the tracer sees them ----
 struct SlabGeom {
   double d;
-  bool exit(const Vec3& p, const Vec3& u, int, Hit& h) const {
-    if (u[2] > 0) {
-      if (!std::isfinite(d)) return false;
-      h.t_mm = (d - p[2]) / u[2];
-      h.normal = {0, 0, 1};
-    } else if (u[2] < 0) {
-      h.t_mm = -p[2] / u[2];
-      h.normal = {0, 0, -1};
-    } else {
-      return false;
-    }
-    h.t_mm = std::max(0.0, h.t_mm);
+  // The distance to the boundary along u (infinity when there is none): the hot loop's query.
+  double exit_t(const Vec3& p, const Vec3& u, int) const {
+    if (u[2] > 0) return std::isfinite(d) ? std::max(0.0, (d - p[2]) / u[2]) : kInf;
+    if (u[2] < 0) return std::max(0.0, -p[2] / u[2]);
+    return kInf;
+  }
+  bool exit(const Vec3& p, const Vec3& u, int face, Hit& h) const {
+    h.t_mm = exit_t(p, u, face);
+    if (!std::isfinite(h.t_mm)) return false;
+    h.normal = {0, 0, u[2] > 0 ? 1.0 : -1.0};
     h.point = add(p, u, h.t_mm);
     h.point[2] = u[2] > 0 ? d : 0;
     h.face = -1;
@@ -102,6 +100,11 @@ struct SlabGeom {
 struct SphereGeom {
   double R;
   Vec3 c;
+  double exit_t(const Vec3& p, const Vec3& u, int) const {
+    const Vec3 o{p[0] - c[0], p[1] - c[1], p[2] - c[2]};
+    const double b = dot(o, u), cc = dot(o, o) - R * R;
+    return std::max(0.0, -b + std::sqrt(std::max(0.0, b * b - cc)));
+  }
   bool exit(const Vec3& p, const Vec3& u, int, Hit& h) const {
     const Vec3 o{p[0] - c[0], p[1] - c[1], p[2] - c[2]};
     const double b = dot(o, u), cc = dot(o, o) - R * R;
@@ -147,6 +150,10 @@ struct SphereGeom {
 
 struct MeshGeom {
   const MeshShape* m;
+  double exit_t(const Vec3& p, const Vec3& u, int skip) const {
+    Hit h;
+    return m->exit(p, u, skip, h) ? h.t_mm : kInf;
+  }
   bool exit(const Vec3& p, const Vec3& u, int skip, Hit& h) const { return m->exit(p, u, skip, h); }
   bool enter(const Vec3& p, const Vec3& u, int skip, Hit& h) const { return m->enter(p, u, skip, h); }
   void nearest(const Vec3& p, Hit& h) const { m->nearest(p, h); }
@@ -190,6 +197,8 @@ class Tracer {
         shift_source_(o.diffusion.shift_source),
         params_(DiffusionParams::from(medium.sigma_t_per_mm, medium.albedo, medium.phase.mean_cosine())) {
     d_switch_ = o.diffusion.distance_scale * params_.d_da_mm;
+    hg_ = medium.phase.kind() == PhaseFunction::Kind::kHenyeyGreenstein;
+    g_ = medium.phase.mean_cosine();
     const double g = medium.phase.mean_cosine();
     shift_mm_ = g > 0 ? g / (medium.sigma_t_per_mm * (1 - g)) : 0.0;
   }
@@ -210,7 +219,14 @@ class Tracer {
       u = {st * cp, st * sp, ct};
       return;
     }
-    u = around(u, medium_.phase.sample_cos(rng.uniform()), rng);
+    double ct;
+    if (hg_) {  // HG inversion inline (MCML eq. 3.28; phase.cpp's sampler is out of line)
+      const double tt = (1 - g_ * g_) / (1 - g_ + 2 * g_ * rng.uniform());
+      ct = std::clamp((1 + g_ * g_ - tt * tt) / (2 * g_), -1.0, 1.0);
+    } else {
+      ct = medium_.phase.sample_cos(rng.uniform());
+    }
+    u = around(u, ct, rng);
   }
 
   // The path has reached the boundary at h leaving along u: it re-enters a non-convex mesh (true, the
@@ -307,7 +323,13 @@ class Tracer {
     for (;;) {
       const double s = -std::log(rng.uniform()) * inv_sigma_t_;
       Hit h;
-      if (geom_.exit(p, u, face, h) && s >= h.t_mm) {
+      if constexpr (Geom::kConvex) {  // the distance alone; the exit point only when the path leaves
+        if (s >= geom_.exit_t(p, u, face)) {
+          geom_.exit(p, u, face, h);
+          leave(h, geom_.outward(h), p, u, face, w, int(events) > low_order_, t);
+          break;
+        }
+      } else if (geom_.exit(p, u, face, h) && s >= h.t_mm) {
         if (leave(h, geom_.outward(h), p, u, face, w, int(events) > low_order_, t)) continue;
         break;
       }
@@ -348,6 +370,8 @@ class Tracer {
   bool da_, shift_source_;
   DiffusionParams params_;
   double d_switch_ = 0, shift_mm_ = 0;
+  bool hg_ = false;
+  double g_ = 0;
 };
 
 double stderr_of(double sum, double sum2, double n) {

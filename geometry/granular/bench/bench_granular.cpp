@@ -3,7 +3,8 @@
 // random walk (free paths -ln(u)/sigma_t, implicit capture, roulette below 1e-4 with survival 1/10), so
 // their expected events per photon are equal; the MC engine does not count events, so its events/s is
 // its photons/s times the events per photon VPT measures on the same problem (counter
-// events_per_photon of the VPT run). Run: build/release/bin/bench_granular
+// events_per_photon of the VPT run). Rates are per CPU second of the process (all threads): per core.
+// Run: build/release/bin/bench_granular
 #include <benchmark/benchmark.h>
 
 #include <limits>
@@ -45,8 +46,10 @@ void BM_Vpt(benchmark::State& state) {
     seconds += r.seconds;
     epp = r.events_per_photon;
   }
-  state.counters["events_per_s"] = double(events) / seconds;
-  state.counters["events_per_s_per_thread"] = double(events) / seconds / double(o.threads);
+  (void)seconds;
+  // Per CPU second of the whole process (MeasureProcessCPUTime): events per second per core, for any
+  // thread count and on a loaded machine.
+  state.counters["events_per_cpu_s"] = benchmark::Counter(double(events), benchmark::Counter::kIsRate);
   state.counters["events_per_photon"] = epp;
 }
 BENCHMARK(BM_Vpt)
@@ -55,7 +58,7 @@ BENCHMARK(BM_Vpt)
     ->Args({1, 1})
     ->Args({1, 2})
     ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+    ->MeasureProcessCPUTime();
 
 void BM_Mc(benchmark::State& state) {
   const Problem p = problem(int(state.range(0)));
@@ -63,15 +66,14 @@ void BM_Mc(benchmark::State& state) {
   optics::McOptions o;
   o.photons = 1 << 20;
   o.threads = int(state.range(1));
-  double pps = 0;
+  const double epp = vpt_events_per_photon(p);  // before the timed loop
+  std::uint64_t photons = 0;
   for (auto _ : state) {
     const optics::McResult r = optics::run_mc(slab, optics::McSource{}, o);
     benchmark::DoNotOptimize(r.diffuse_reflectance);
-    pps = r.photons_per_second;
+    photons += r.photons;
   }
-  const double epp = vpt_events_per_photon(p);
-  state.counters["events_per_s"] = pps * epp;
-  state.counters["events_per_s_per_thread"] = pps * epp / double(o.threads);
+  state.counters["events_per_cpu_s"] = benchmark::Counter(double(photons) * epp, benchmark::Counter::kIsRate);
   state.counters["events_per_photon"] = epp;
 }
 BENCHMARK(BM_Mc)
@@ -80,7 +82,7 @@ BENCHMARK(BM_Mc)
     ->Args({1, 1})
     ->Args({1, 2})
     ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+    ->MeasureProcessCPUTime();
 
 }  // namespace
 }  // namespace appfab::granular
