@@ -49,7 +49,12 @@ TEST_P(VptHalfSpace, ReproducesChandrasekharReflectanceWithin3Sigma) {
 
 INSTANTIATE_TEST_SUITE_P(Albedos, VptHalfSpace,
                          ::testing::Values(HalfSpaceCase{0.9, 200000}, HalfSpaceCase{0.99, 200000},
-                                           HalfSpaceCase{0.999, 60000}, HalfSpaceCase{0.9999, 30000}));
+                                           HalfSpaceCase{0.999, 60000}, HalfSpaceCase{0.9999, 30000}),
+                         [](const ::testing::TestParamInfo<HalfSpaceCase>& p) {
+                           std::string name = "albedo_" + std::to_string(p.param.albedo).substr(0, 6);
+                           for (char& c : name) c = c == '.' ? '_' : c;
+                           return name;
+                         });
 
 // The project's MC engine (optics/mc.h, MCML-validated) on index-matched slabs: R and T agree within
 // 3 combined standard errors.
