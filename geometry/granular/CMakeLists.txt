@@ -10,7 +10,7 @@ target_link_libraries(appfab_granular PRIVATE Threads::Threads)
 
 appfab_add_test(granular_tests
   SOURCES tests/phase_test.cpp tests/vpt_test.cpp tests/diffusion_test.cpp tests/grain_test.cpp
-  LIBS appfab::granular appfab::optics)
+  LIBS appfab::granular appfab::optics appfab_test_support)
 
 appfab_add_benchmark(bench_granular SOURCES bench/bench_granular.cpp LIBS appfab::granular appfab::optics)
 # The DA bias study (docs/granular.md): a plain program in bin/, run by hand.

@@ -118,7 +118,7 @@ void trace_block(const Geom& geom, const Vec3& centre, double r0, double sigma_a
     basis(d0, t1, t2);
     const double b = r0 * std::sqrt(rng.uniform());
     double cp, sp;
-    azimuth(rng, cp, sp);
+    optics::unit_azimuth(rng, cp, sp);
     Vec3 o = add(centre, d0, -2 * r0);
     o = add(add(o, t1, b * cp), t2, b * sp);
     Hit h;

@@ -22,23 +22,11 @@ inline void basis(const Vec3& n, Vec3& t1, Vec3& t2) {
   t2 = {b, sign + n[1] * n[1] * a, -n[1]};
 }
 
-// cos/sin of a uniform azimuth by rejection from the unit disk (no trigonometry).
-inline void azimuth(optics::Rng& rng, double& c, double& s) {
-  double a, b, r2;
-  do {
-    a = 2 * rng.uniform() - 1;
-    b = 2 * rng.uniform() - 1;
-    r2 = a * a + b * b;
-  } while (r2 > 1 || r2 < 1e-300);
-  c = (a * a - b * b) / r2;
-  s = 2 * a * b / r2;
-}
-
 // Direction at angle acos(ct) from n, uniform azimuth.
 inline Vec3 around(const Vec3& n, double ct, optics::Rng& rng) {
   const double st = std::sqrt(std::max(0.0, 1 - ct * ct));
   double cp, sp;
-  azimuth(rng, cp, sp);
+  optics::unit_azimuth(rng, cp, sp);
   Vec3 t1, t2;
   basis(n, t1, t2);
   return {st * (cp * t1[0] + sp * t2[0]) + ct * n[0], st * (cp * t1[1] + sp * t2[1]) + ct * n[1],

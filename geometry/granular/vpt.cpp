@@ -215,7 +215,7 @@ class Tracer {
     if (isotropic_) {
       const double ct = 2 * rng.uniform() - 1, st = std::sqrt(std::max(0.0, 1 - ct * ct));
       double cp, sp;
-      azimuth(rng, cp, sp);
+      optics::unit_azimuth(rng, cp, sp);
       u = {st * cp, st * sp, ct};
       return;
     }
@@ -300,7 +300,7 @@ class Tracer {
     Vec3 t1, t2;
     basis(plane_n, t1, t2);
     double cp, sp;
-    azimuth(rng, cp, sp);
+    optics::unit_azimuth(rng, cp, sp);
     const Vec3 q{base[0] + s.rho_mm * (cp * t1[0] + sp * t2[0]),
                  base[1] + s.rho_mm * (cp * t1[1] + sp * t2[1]),
                  base[2] + s.rho_mm * (cp * t1[2] + sp * t2[2])};
@@ -374,12 +374,6 @@ class Tracer {
   double g_ = 0;
 };
 
-double stderr_of(double sum, double sum2, double n) {
-  const double mean = sum / n;
-  const double var = std::max(0.0, sum2 / n - mean * mean);
-  return n > 1 ? std::sqrt(var / (n - 1)) : 0.0;
-}
-
 template <typename Geom>
 VptResult run(const Geom& geom, const Medium& medium, const Beam& beam, const VptOptions& o) {
   const auto start = std::chrono::steady_clock::now();
@@ -414,12 +408,12 @@ VptResult run(const Geom& geom, const Medium& medium, const Beam& beam, const Vp
   r.photons = o.photons;
   r.threads_used = threads;
   r.reflectance = total.R / n;
-  r.reflectance_stderr = stderr_of(total.R, total.R2, n);
+  r.reflectance_stderr = optics::mean_stderr(total.R, total.R2, n);
   r.transmittance = total.T / n;
-  r.transmittance_stderr = stderr_of(total.T, total.T2, n);
+  r.transmittance_stderr = optics::mean_stderr(total.T, total.T2, n);
   r.absorbed = total.A / n;
   r.high_order_reflectance = total.Rh / n;
-  r.high_order_reflectance_stderr = stderr_of(total.Rh, total.Rh2, n);
+  r.high_order_reflectance_stderr = optics::mean_stderr(total.Rh, total.Rh2, n);
   r.events = total.events;
   r.da_evaluations = total.da;
   r.events_per_photon = double(total.events) / n;
@@ -430,7 +424,7 @@ VptResult run(const Geom& geom, const Medium& medium, const Beam& beam, const Vp
     const double area = std::numbers::pi * dr * dr * double(2 * b + 1);
     r.r_mm.push_back((double(b) + 0.5) * dr);
     r.R_per_mm2.push_back(total.Rb[b] / n / area);
-    r.R_stderr.push_back(stderr_of(total.Rb[b], total.Rb2[b], n) / area);
+    r.R_stderr.push_back(optics::mean_stderr(total.Rb[b], total.Rb2[b], n) / area);
   }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;

@@ -136,15 +136,9 @@ class Tracer {
       ct = std::clamp((1 + g * g - t * t) / (2 * g), -1.0, 1.0);
     }
     const double st = std::sqrt(std::max(0.0, 1 - ct * ct));
-    // Azimuth by rejection from the unit disk: cos/sin of a uniform angle without trigonometry.
-    double a, b, r2;
-    do {
-      a = 2 * rng.uniform() - 1;
-      b = 2 * rng.uniform() - 1;
-      r2 = a * a + b * b;
-    } while (r2 > 1 || r2 < 1e-300);
-    const double cp = (a * a - b * b) / r2, sp = 2 * a * b / r2;
-    if (g == 0) {  // isotropic: the new direction does not depend on the old one
+    double cp, sp;
+    unit_azimuth(rng, cp, sp);  // rng.h
+    if (g == 0) {               // isotropic: the new direction does not depend on the old one
       ux = st * cp;
       uy = st * sp;
       uz = ct;
@@ -249,12 +243,6 @@ class Tracer {
   int bins_;
 };
 
-double stderr_of(double sum, double sum2, double n) {
-  const double mean = sum / n;
-  const double var = std::max(0.0, sum2 / n - mean * mean);
-  return n > 1 ? std::sqrt(var / (n - 1)) : 0.0;
-}
-
 }  // namespace
 
 void McSlab::validate() const {
@@ -341,9 +329,9 @@ McResult run_mc(const McSlab& slab, const McSource& source, const McOptions& opt
   r.threads_used = threads;
   r.specular_reflectance = tracer.specular();
   r.diffuse_reflectance = total.R / n;
-  r.diffuse_reflectance_stderr = stderr_of(total.R, total.R2, n);
+  r.diffuse_reflectance_stderr = mean_stderr(total.R, total.R2, n);
   r.transmittance = total.T / n;
-  r.transmittance_stderr = stderr_of(total.T, total.T2, n);
+  r.transmittance_stderr = mean_stderr(total.T, total.T2, n);
   r.absorbed = total.A / n;
   r.unscattered_reflectance = total.Ru / n;
   r.unscattered_transmittance = total.Tu / n;
@@ -353,9 +341,9 @@ McResult run_mc(const McSlab& slab, const McSource& source, const McOptions& opt
     const double area = std::numbers::pi * dr * dr * double(2 * b + 1);
     r.r_mm.push_back((double(b) + 0.5) * dr);
     r.R_per_mm2.push_back(total.Rb[b] / n / area);
-    r.R_stderr.push_back(stderr_of(total.Rb[b], total.Rb2[b], n) / area);
+    r.R_stderr.push_back(mean_stderr(total.Rb[b], total.Rb2[b], n) / area);
     r.T_per_mm2.push_back(total.Tb[b] / n / area);
-    r.T_stderr.push_back(stderr_of(total.Tb[b], total.Tb2[b], n) / area);
+    r.T_stderr.push_back(mean_stderr(total.Tb[b], total.Tb2[b], n) / area);
   }
   r.photons_per_second = seconds > 0 ? n / seconds : 0;
   return r;

@@ -4,11 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <numbers>
 #include <vector>
 
 #include "appfab/core/error.h"
 #include "appfab/optics/fresnel.h"
+#include "error_of.h"
 
 namespace appfab::granular {
 namespace {
@@ -117,14 +119,7 @@ TEST(Grain, MediumFromPackingFollowsBothFormulas) {
 }
 
 TEST(Grain, RejectsBadInputs) {
-  auto message = [](auto&& f) {
-    try {
-      f();
-    } catch (const Error& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
+  const auto message = [](const std::function<void()>& f) { return appfab::testing::error_of(f); };
   GrainStats g;
   g.hit_probability = 1;
   EXPECT_NE(

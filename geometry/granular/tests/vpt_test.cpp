@@ -4,11 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <vector>
 
 #include "appfab/core/error.h"
 #include "appfab/optics/mc.h"
+#include "error_of.h"
 #include "half_space_oracle.h"
 
 namespace appfab::granular {
@@ -187,14 +189,7 @@ TEST(Vpt, PathsReenterANonConvexMesh) {
 
 TEST(Vpt, RejectsBadInputsNamingTheField) {
   Medium m;
-  auto message = [](auto&& f) {
-    try {
-      f();
-    } catch (const Error& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
+  const auto message = [](const std::function<void()>& f) { return appfab::testing::error_of(f); };
   m.albedo = 1.2;  // a negative absorption coefficient
   EXPECT_NE(message([&] { run_vpt(SlabShape{}, m, Beam{}, {}); }).find("medium.albedo"), std::string::npos);
   m.albedo = 0.9;

@@ -7,9 +7,13 @@
 //   from Rng(seed, k), and merges the block tallies in block order, so that its result depends only on
 //   the seed and the problem size, never on the thread count (docs/conventions.md, "Randomness and
 //   threads"). uniform() is in the open interval (0, 1) (never 0, so -log(u) is finite; never 1).
-//   No errors.
+//   unit_azimuth(rng, c, s): cos and sin of a uniform azimuth, by rejection from the unit disk (no
+//   trigonometry). mean_stderr(sum, sum2, n): the standard error of the mean of n samples from their sum
+//   and sum of squares (sample standard deviation / sqrt(n); 0 for n <= 1). No errors.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 
 namespace appfab::optics {
@@ -45,5 +49,22 @@ class Rng {
   static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
   std::uint64_t s_[4];
 };
+
+inline void unit_azimuth(Rng& rng, double& c, double& s) {
+  double a, b, r2;
+  do {
+    a = 2 * rng.uniform() - 1;
+    b = 2 * rng.uniform() - 1;
+    r2 = a * a + b * b;
+  } while (r2 > 1 || r2 < 1e-300);
+  c = (a * a - b * b) / r2;
+  s = 2 * a * b / r2;
+}
+
+inline double mean_stderr(double sum, double sum2, double n) {
+  const double mean = sum / n;
+  const double var = std::max(0.0, sum2 / n - mean * mean);
+  return n > 1 ? std::sqrt(var / (n - 1)) : 0.0;
+}
 
 }  // namespace appfab::optics
