@@ -23,6 +23,13 @@ struct Problem {
 // /0: isotropic half-space, albedo 0.9; /1: van de Hulst slab (albedo 0.9, g = 0.75, sigma_t 10/mm, 0.2 mm).
 Problem problem(int i) { return i == 0 ? Problem{0.9, 1.0, 0.0, kInf} : Problem{0.9, 10.0, 0.75, 0.2}; }
 
+// Both problems on one and two threads, timed by the process's CPU time (per-core rates).
+void configure(benchmark::internal::Benchmark* b) {
+  for (int problem_index : {0, 1})
+    for (int threads : {1, 2}) b->Args({problem_index, threads});
+  b->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
+}
+
 double vpt_events_per_photon(const Problem& p) {
   Medium m{p.sigma_t, p.albedo, PhaseFunction::henyey_greenstein(p.g)};
   VptOptions o;
@@ -52,13 +59,7 @@ void BM_Vpt(benchmark::State& state) {
   state.counters["events_per_cpu_s"] = benchmark::Counter(double(events), benchmark::Counter::kIsRate);
   state.counters["events_per_photon"] = epp;
 }
-BENCHMARK(BM_Vpt)
-    ->Args({0, 1})
-    ->Args({0, 2})
-    ->Args({1, 1})
-    ->Args({1, 2})
-    ->Unit(benchmark::kMillisecond)
-    ->MeasureProcessCPUTime();
+BENCHMARK(BM_Vpt)->Apply(configure);
 
 void BM_Mc(benchmark::State& state) {
   const Problem p = problem(int(state.range(0)));
@@ -76,13 +77,7 @@ void BM_Mc(benchmark::State& state) {
   state.counters["events_per_cpu_s"] = benchmark::Counter(double(photons) * epp, benchmark::Counter::kIsRate);
   state.counters["events_per_photon"] = epp;
 }
-BENCHMARK(BM_Mc)
-    ->Args({0, 1})
-    ->Args({0, 2})
-    ->Args({1, 1})
-    ->Args({1, 2})
-    ->Unit(benchmark::kMillisecond)
-    ->MeasureProcessCPUTime();
+BENCHMARK(BM_Mc)->Apply(configure);
 
 }  // namespace
 }  // namespace appfab::granular
