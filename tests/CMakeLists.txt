@@ -125,3 +125,6 @@ add_test(NAME sdk_install_consumers
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/consumer
                  ${CMAKE_COMMAND} ${CMAKE_CXX_COMPILER})
 set_tests_properties(sdk_install_consumers PROPERTIES TIMEOUT 600 LABELS install)
+# appfab granular (spec ch. 5, geometry/granular/README.md).
+appfab_add_test(granular_cli_tests SOURCES granular/granular_cli_test.cpp LIBS appfab_test_support nlohmann_json::nlohmann_json)
+add_dependencies(granular_cli_tests appfab)

@@ -60,6 +60,10 @@ if(TARGET appfab::mpi)
   target_sources(appfab PRIVATE cmd_mpi.cpp)
   target_link_libraries(appfab PRIVATE appfab::mpi)
 endif()
+# granular (spec ch. 5, geometry/granular/README.md): grains, media, VPT with the diffusion switch.
+target_sources(appfab PRIVATE cmd_granular.cpp)
+target_link_libraries(appfab PRIVATE appfab::granular appfab::cam)
+
 # Build time: every noun file includes CLI11 (header-only, ~8 s of code generation per file at -O3),
 # so the noun files are compiled in unity batches; each keeps its helpers in an anonymous namespace
 # with names that do not clash.

@@ -18,6 +18,7 @@
 #include "appfab/core/error.h"
 #include "appfab/core/progress.h"
 #include "appfab/optics/fresnel.h"
+#include "appfab/optics/rng.h"
 
 namespace appfab::optics {
 namespace {
@@ -26,39 +27,6 @@ constexpr std::uint64_t kChunkPhotons = 16384;
 constexpr double kRouletteThreshold = 1e-4;  // MCML §3.9
 constexpr double kRouletteSurvival = 0.1;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-// SplitMix64 (Steele, Lea & Flood 2014) to seed xoshiro256++ (Blackman & Vigna 2018).
-std::uint64_t splitmix64(std::uint64_t& state) {
-  std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
-
-class Rng {
- public:
-  Rng(std::uint64_t seed, std::uint64_t stream) {
-    std::uint64_t st = seed ^ (0xd1b54a32d192ed03ULL * (stream + 1));
-    for (auto& v : s_) v = splitmix64(st);
-  }
-  std::uint64_t next() {
-    const std::uint64_t result = rotl(s_[0] + s_[3], 23) + s_[0];
-    const std::uint64_t t = s_[1] << 17;
-    s_[2] ^= s_[0];
-    s_[3] ^= s_[1];
-    s_[1] ^= s_[2];
-    s_[0] ^= s_[3];
-    s_[2] ^= t;
-    s_[3] = rotl(s_[3], 45);
-    return result;
-  }
-  // Uniform in (0, 1): never 0 (log) and never 1.
-  double uniform() { return (double(next() >> 11) + 0.5) * 0x1.0p-53; }
-
- private:
-  static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
-  std::uint64_t s_[4];
-};
 
 // Unpolarised Fresnel reflectance and refracted cosine, no argument checks (hot loop).
 inline double fresnel_fast(double n1, double n2, double ci, double& ct) {
@@ -181,15 +149,9 @@ class Tracer {
       ct = std::clamp((1 + g * g - t * t) / (2 * g), -1.0, 1.0);
     }
     const double st = std::sqrt(std::max(0.0, 1 - ct * ct));
-    // Azimuth by rejection from the unit disk: cos/sin of a uniform angle without trigonometry.
-    double a, b, r2;
-    do {
-      a = 2 * rng.uniform() - 1;
-      b = 2 * rng.uniform() - 1;
-      r2 = a * a + b * b;
-    } while (r2 > 1 || r2 < 1e-300);
-    const double cp = (a * a - b * b) / r2, sp = 2 * a * b / r2;
-    if (g == 0) {  // isotropic: the new direction does not depend on the old one
+    double cp, sp;
+    unit_azimuth(rng, cp, sp);  // rng.h
+    if (g == 0) {               // isotropic: the new direction does not depend on the old one
       ux = st * cp;
       uy = st * sp;
       uz = ct;
@@ -294,12 +256,6 @@ class Tracer {
   int bins_;
 };
 
-double stderr_of(double sum, double sum2, double n) {
-  const double mean = sum / n;
-  const double var = std::max(0.0, sum2 / n - mean * mean);
-  return n > 1 ? std::sqrt(var / (n - 1)) : 0.0;
-}
-
 }  // namespace
 
 void McSlab::validate() const {
@@ -382,9 +338,9 @@ McResult run_mc(const McSlab& slab, const McSource& source, const McOptions& opt
   r.threads_used = threads;
   r.specular_reflectance = tracer.specular();
   r.diffuse_reflectance = total.R / n;
-  r.diffuse_reflectance_stderr = stderr_of(total.R, total.R2, n);
+  r.diffuse_reflectance_stderr = mean_stderr(total.R, total.R2, n);
   r.transmittance = total.T / n;
-  r.transmittance_stderr = stderr_of(total.T, total.T2, n);
+  r.transmittance_stderr = mean_stderr(total.T, total.T2, n);
   r.absorbed = total.A / n;
   r.unscattered_reflectance = total.Ru / n;
   r.unscattered_transmittance = total.Tu / n;
@@ -394,9 +350,9 @@ McResult run_mc(const McSlab& slab, const McSource& source, const McOptions& opt
     const double area = std::numbers::pi * dr * dr * double(2 * b + 1);
     r.r_mm.push_back((double(b) + 0.5) * dr);
     r.R_per_mm2.push_back(total.Rb[b] / n / area);
-    r.R_stderr.push_back(stderr_of(total.Rb[b], total.Rb2[b], n) / area);
+    r.R_stderr.push_back(mean_stderr(total.Rb[b], total.Rb2[b], n) / area);
     r.T_per_mm2.push_back(total.Tb[b] / n / area);
-    r.T_stderr.push_back(stderr_of(total.Tb[b], total.Tb2[b], n) / area);
+    r.T_stderr.push_back(mean_stderr(total.Tb[b], total.Tb2[b], n) / area);
   }
   r.photons_per_second = seconds > 0 ? n / seconds : 0;
   return r;
