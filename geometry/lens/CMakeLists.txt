@@ -2,6 +2,7 @@
 appfab_add_library(lens
   SOURCES setup.cpp optics.cpp matching.cpp anneal.cpp heights.cpp surface.cpp simulate.cpp design.cpp
           example.cpp
+          universal.cpp texture.cpp rough.cpp mill_mode.cpp
   INCLUDE_DIR ${APPFAB_GEOMETRY_INCLUDE_DIR}
   PUBLIC_LIBS appfab::core appfab::io Eigen3::Eigen
   PRIVATE_LIBS nlohmann_json::nlohmann_json)
@@ -9,6 +10,7 @@ appfab_add_library(lens
 appfab_add_test(lens_tests
   SOURCES tests/optics_test.cpp tests/matching_test.cpp tests/anneal_test.cpp tests/heights_test.cpp
           tests/simulate_test.cpp tests/design_test.cpp
+          tests/universal_test.cpp tests/rough_test.cpp tests/mill_mode_test.cpp
   LIBS appfab::lens)
 if(TARGET lens_tests)
   target_link_libraries(lens_tests PRIVATE appfab_test_support)

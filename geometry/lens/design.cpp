@@ -231,8 +231,8 @@ ImageF render_shaded(const LensSurface& surface, int size_px) {
   return img;
 }
 
-ImageF patch_heatmap(const LensSetup& setup, int source_width_px, int source_height_px,
-                     const std::vector<Fpt>& chosen, int* max_count) {
+std::vector<int> patch_coverage(const LensSetup& setup, int source_width_px, int source_height_px,
+                                const std::vector<Fpt>& chosen) {
   const SourcePlacement place = place_source(setup, source_width_px, source_height_px);
   std::vector<int> count(static_cast<std::size_t>(source_width_px) * source_height_px, 0);
   const double half = 0.5 * setup.facet_mm();
@@ -245,6 +245,12 @@ ImageF patch_heatmap(const LensSetup& setup, int source_width_px, int source_hei
     for (int r = r0; r <= r1; ++r)
       for (int c = c0; c <= c1; ++c) ++count[static_cast<std::size_t>(r) * source_width_px + c];
   }
+  return count;
+}
+
+ImageF patch_heatmap(const LensSetup& setup, int source_width_px, int source_height_px,
+                     const std::vector<Fpt>& chosen, int* max_count) {
+  const std::vector<int> count = patch_coverage(setup, source_width_px, source_height_px, chosen);
   int mx = 0;
   for (int c : count) mx = std::max(mx, c);
   if (max_count) *max_count = mx;

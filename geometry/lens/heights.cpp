@@ -24,6 +24,8 @@ void HeightOptions::validate() const {
           "must be in [1, 100]");
   require(samples_per_facet >= 0 && samples_per_facet <= 64, "samples_per_facet", samples_per_facet,
           "must be in [0, 64] (0: automatic)");
+  require(std::isfinite(transition_fraction) && transition_fraction >= 0 && transition_fraction <= 0.5,
+          "transition_fraction", transition_fraction, "must be in [0, 0.5] (0: the default)");
 }
 
 void facet_centre(const LensSetup& setup, int i, int j, double* x_mm, double* y_mm) {
@@ -190,7 +192,8 @@ LensSurface build_microfacet_surface(const LensSetup& setup, const std::vector<F
   const double d = setup.facet_mm(), delta = setup.microfacet_mm();
   const Vec3 eye = eye_position(setup);
   const int q = options.samples_per_facet > 0 ? options.samples_per_facet : std::max(2, m);
-  LensSurface surf(setup, 0.0f, q);
+  LensSurface surf(setup, 0.0f, q,
+                   options.transition_fraction > 0 ? options.transition_fraction : kTransitionFraction);
 
   // The local system: (m+1)² corners, one equation per cell edge per cell (shared edges twice).
   const int local_n = (m + 1) * (m + 1);

@@ -73,6 +73,13 @@ bool trace_to_source(const Vec3& eye, const Vec3& p, const Vec3& n, const LensSe
   const Vec3 d = (p - eye).normalized();
   Vec3 t;
   if (!refract(d, n, 1.0, setup.ior, &t)) return false;
+  if (!glass_to_source(p, t, setup, fresnel, qx_mm, qy_mm, transmittance)) return false;
+  if (fresnel) *transmittance *= fresnel_transmittance(-n.dot(d), 1.0, setup.ior);
+  return true;
+}
+
+bool glass_to_source(const Vec3& p, const Vec3& t, const LensSetup& setup, bool fresnel, double* qx_mm,
+                     double* qy_mm, double* transmittance) {
   if (t.z() >= 0) return false;
   const double s = p.z() / -t.z();
   const Vec3 x = p + s * t;  // on the bottom plane z = 0
@@ -83,11 +90,7 @@ bool trace_to_source(const Vec3& eye, const Vec3& p, const Vec3& n, const LensSe
   const double s2 = setup.source_gap_mm / -a.z();
   *qx_mm = x.x() + s2 * a.x();
   *qy_mm = x.y() + s2 * a.y();
-  *transmittance = 1.0;
-  if (fresnel) {
-    *transmittance =
-        fresnel_transmittance(-n.dot(d), 1.0, setup.ior) * fresnel_transmittance(-t.z(), setup.ior, 1.0);
-  }
+  *transmittance = fresnel ? fresnel_transmittance(-t.z(), setup.ior, 1.0) : 1.0;
   return true;
 }
 

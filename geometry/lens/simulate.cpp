@@ -12,6 +12,7 @@
 #include "appfab/core/error.h"
 #include "appfab/core/parallel.h"
 #include "appfab/core/progress.h"
+#include "appfab/lens/rough.h"
 
 namespace appfab::lens {
 
@@ -23,6 +24,10 @@ void SimulateOptions::validate() const {
           "must be in [1, 4096]");
   require(std::isfinite(pupil_mm) && pupil_mm >= 0, "pupil_mm", pupil_mm, "must be >= 0");
   require(threads >= 0 && threads <= 1024, "threads", threads, "must be in [0, 1024]");
+  require(std::isfinite(roughness_alpha) && roughness_alpha >= 0 && roughness_alpha <= 1, "roughness_alpha",
+          roughness_alpha, "must be in [0, 1]");
+  require(rough_samples >= 1 && rough_samples <= 4096, "rough_samples", rough_samples,
+          "must be in [1, 4096]");
 }
 
 namespace {
@@ -72,6 +77,8 @@ SimulateResult simulate_view(const LensSurface& surface, const ImageF& source,
   auto worker = [&]() {
     for (int v; (v = next.fetch_add(1)) < options.height_px;) {
       std::uint64_t lost_row = 0;
+      // One engine per row, seeded by (seed, row): the view does not depend on the thread count.
+      std::mt19937_64 rng(options.seed * 0x9E3779B97F4A7C15ULL + static_cast<std::uint64_t>(v));
       const int k = options.supersample;
       for (int u = 0; u < options.width_px; ++u) {
         double acc = 0;
@@ -83,6 +90,24 @@ SimulateResult simulate_view(const LensSurface& surface, const ImageF& source,
             const Vec3 n = surface.normal_at(x, y);
             for (const Vec3& e : pupil) {
               double qx, qy, tr;
+              if (options.roughness_alpha > 0) {
+                // GGX rough refraction (rough.h): the mean of rough_samples weighted samples.
+                const Vec3 d = (p - e).normalized();
+                double sum = 0;
+                for (int s = 0; s < options.rough_samples; ++s) {
+                  Vec3 t;
+                  double w;
+                  const double u1 = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+                  const double u2 = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+                  if (!rough_refract(d, n, options.roughness_alpha, 1.0, setup.ior, u1, u2, options.fresnel,
+                                     &t, &w) ||
+                      !glass_to_source(p, t, setup, options.fresnel, &qx, &qy, &tr))
+                    continue;
+                  sum += w * tr * lookup(source, place.col_of(qx), place.row_of(qy));
+                }
+                acc += sum / options.rough_samples;
+                continue;
+              }
               if (!trace_to_source(e, p, n, setup, options.fresnel, &qx, &qy, &tr)) {
                 ++lost_row;
                 continue;

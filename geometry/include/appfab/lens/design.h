@@ -81,5 +81,9 @@ ImageF patch_mosaic(const LensSetup& setup, const ImageF& source, const std::vec
 ImageF render_shaded(const LensSurface& surface, int size_px);
 ImageF patch_heatmap(const LensSetup& setup, int source_width_px, int source_height_px,
                      const std::vector<Fpt>& chosen, int* max_count);
+// The counts behind patch_heatmap: per source pixel (row-major), how many chosen patches (the
+// facet's square scaled by its FPT scale around its centre) hold the pixel's centre.
+std::vector<int> patch_coverage(const LensSetup& setup, int source_width_px, int source_height_px,
+                                const std::vector<Fpt>& chosen);
 
 }  // namespace appfab::lens

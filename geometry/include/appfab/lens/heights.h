@@ -40,6 +40,9 @@ struct HeightOptions {
   double tolerance_mm = 1e-3;
   int micro_iterations = 3;
   int samples_per_facet = 0;  // surface samples per facet side (0: max(2, microfacets))
+  // Transition strip / facet width of the surface (surface.h; 0: kTransitionFraction). The mill
+  // mode (mill_mode.h) uses 1/samples_per_facet: a regular grid.
+  double transition_fraction = 0;
   void validate() const;
 };
 

@@ -46,6 +46,12 @@ bool facet_normal(const Vec3& eye, const Vec3& p, double qx_mm, double qy_mm, co
 bool trace_to_source(const Vec3& eye, const Vec3& p, const Vec3& n, const LensSetup& setup, bool fresnel,
                      double* qx_mm, double* qy_mm, double* transmittance);
 
+// The part of that path below the top surface: from p along the glass direction t (unit, t_z < 0)
+// to the bottom, out into air and across the gap; *transmittance is the bottom's Fresnel
+// transmittance when `fresnel`, else 1. False as trace_to_source.
+bool glass_to_source(const Vec3& p, const Vec3& t, const LensSetup& setup, bool fresnel, double* qx_mm,
+                     double* qy_mm, double* transmittance);
+
 // The eye position of setup.h.
 Vec3 eye_position(const LensSetup& setup);
 

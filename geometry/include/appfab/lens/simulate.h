@@ -34,6 +34,11 @@ struct SimulateOptions {
   double pupil_mm = 4.0;
   std::uint64_t seed = 1;
   int threads = 0;
+  // Rough top surface (App. B Fig. B.2; rough.h): GGX roughness α_g (0: smooth, the specular
+  // refraction above) and microfacet samples per ray; each sample refracts through a GGX normal drawn
+  // around the triangle's normal and carries the eq. 41 weight (seeded per pixel: thread-independent).
+  double roughness_alpha = 0.0;
+  int rough_samples = 16;
   void validate() const;
 };
 
