@@ -37,6 +37,8 @@ target_link_libraries(appfab PRIVATE appfab::usb_link)
 # lens (spec §4.3, docs/lens.md): steganographic lens design and simulation.
 target_sources(appfab PRIVATE cmd_lens.cpp)
 target_link_libraries(appfab PRIVATE appfab::lens appfab::mesh)
+# lens universal (spec §4.4, docs/lens.md): universal lenses and their computed sources.
+target_sources(appfab PRIVATE cmd_lens_universal.cpp)
 
 # color: CIELAB/sRGB of a measurement or a recipe, swatches and spectra, ΔE.
 target_sources(appfab PRIVATE cmd_color.cpp)

@@ -5,6 +5,7 @@
 #include <future>
 #include <iostream>
 
+#include "appfab/cam/tool.h"
 #include "appfab/core/error.h"
 #include "appfab/core/paths.h"
 #include "appfab/io/atomic_file.h"
@@ -12,6 +13,7 @@
 #include "appfab/io/png.h"
 #include "appfab/lens/design.h"
 #include "appfab/lens/example.h"
+#include "appfab/lens/mill_mode.h"
 #include "appfab/mesh/solid.h"
 #include "cli.h"
 #include "outputs.h"
@@ -27,6 +29,11 @@ struct LensArgs {
   int width = 0, height = 0, pupil_samples = 1, supersample = 2, example_size = 512;
   double pupil_mm = 4.0;
   std::uint64_t seed = 1;
+  // Mill-aware design (mill_mode.h): --for mill --tool vbit:<deg>:<tip mm>.
+  std::string for_process = "print", tool = "vbit:30:0.1";
+  // Rough-surface view (rough.h, App. B Fig. B.2).
+  double roughness_alpha = 0;
+  int rough_samples = 16;
 };
 
 ImageF load_gray(const std::string& path) { return to_gray(read_png(path)); }
@@ -39,6 +46,20 @@ void run_design(LensArgs& a) {
   a.design.anneal = !a.no_anneal;
   a.design.annealing.seed = a.seed;
   a.design.simulate.fresnel = a.fresnel;
+  // The mill mode: a regular sample grid fine enough for the V-bit's opening (mill_mode.h).
+  require(a.for_process == "print" || a.for_process == "mill",
+          "--for = '" + a.for_process + "': must be print or mill");
+  lens::MillOptions mill;
+  if (a.for_process == "mill") {
+    const cam::Tool tool = cam::parse_tool(a.tool);
+    require(tool.kind == cam::ToolKind::kVBit,
+            "--tool = '" + a.tool + "': the mill mode designs for a V-bit");
+    mill.tool_angle_deg = tool.included_angle_deg;
+    mill.tool_tip_flat_mm = tool.tip_flat_mm;
+    const int q = lens::mill_samples_per_facet(a.setup, mill);
+    a.design.heights.samples_per_facet = q;
+    a.design.heights.transition_fraction = 1.0 / q;
+  }
   a.setup.validate();
   a.design.validate();
   const ImageF source = load_gray(a.source), target = load_gray(a.target);
@@ -48,6 +69,29 @@ void run_design(LensArgs& a) {
   const std::filesystem::path dir(result.path());
 
   lens::DesignResult r = lens::design_lens(a.setup, source, target, a.design);
+  nlohmann::json mill_doc;
+  if (a.for_process == "mill") {
+    const auto tm = std::chrono::steady_clock::now();
+    lens::MillSummary ms;
+    const double psnr_print = r.psnr_db, ssim_print = r.ssim;
+    r.surface = lens::mill_surface(r.surface, mill, &ms);
+    lens::SimulateOptions so = a.design.simulate;
+    so.width_px = r.match.target.width;
+    so.height_px = r.match.target.height;
+    r.view = lens::simulate_view(r.surface, source, so).view;
+    r.psnr_db = lens::psnr_db(r.view, r.match.target);
+    r.ssim = lens::ssim(r.view, r.match.target);
+    r.seconds["mill_mode"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - tm).count();
+    mill_doc = {{"tool", a.tool},
+                {"design_half_angle_deg", mill.design_half_angle_deg()},
+                {"design_tip_flat_mm", mill.tool_tip_flat_mm + mill.flat_margin_mm},
+                {"samples_per_facet", r.surface.per_facet},
+                {"max_fill_mm", ms.max_fill_mm},
+                {"raised_fraction", ms.raised_fraction},
+                {"max_slope_deg", ms.max_slope_deg},
+                {"psnr_db_before_opening", finite_or(psnr_print, 999.0)},
+                {"ssim_before_opening", ssim_print}};
+  }
 
   auto t_out = std::chrono::steady_clock::now();
   const lens::LensSurface& surf = r.surface;
@@ -162,6 +206,7 @@ void run_design(LensArgs& a) {
       {"microfacets", a.setup.microfacets},
       {"seed", a.seed}};
   if (!mesh_doc.is_null()) report["mesh"] = mesh_doc;
+  if (!mill_doc.is_null()) report["mill"] = mill_doc;
   write_file_atomic((dir / "report.json").string(), report.dump(2) + "\n");
   result.commit();
   if (a.json) {
@@ -186,6 +231,8 @@ void run_simulate(LensArgs& a) {
   so.supersample = a.supersample;
   so.pupil_mm = a.pupil_mm;
   so.seed = a.seed;
+  so.roughness_alpha = a.roughness_alpha;
+  so.rough_samples = a.rough_samples;
   if (!a.target.empty()) target = load_gray(a.target);
   so.width_px = a.width > 0 ? a.width : (!target.empty() ? target.width : 8 * lf.setup.facets);
   so.height_px = a.height > 0 ? a.height : (!target.empty() ? target.height : 8 * lf.setup.facets);
@@ -273,6 +320,11 @@ void register_lens(CLI::App& app, Globals&) {
   design->add_flag("--no-anneal", a.no_anneal, "Skip simulated annealing");
   design->add_flag("--no-mesh", a.no_mesh, "Skip the STL/OBJ solid");
   design->add_flag("--fresnel", a.fresnel, "Fresnel losses in the simulated view");
+  design
+      ->add_option("--for", a.for_process, "print (2 % transition strips) or mill (V-bit reachable surface)")
+      ->capture_default_str();
+  design->add_option("--tool", a.tool, "Finishing V-bit of --for mill: vbit:<deg>:<tip flat mm>")
+      ->capture_default_str();
   add_json_flag(design, a.json);
   design->callback([] { run_design(a); });
 
@@ -297,6 +349,10 @@ void register_lens(CLI::App& app, Globals&) {
   sim->add_option("--pupil-mm", a.pupil_mm, "Pupil diameter (mm)")->capture_default_str();
   sim->add_option("--seed", a.seed, "Pupil sampling seed")->capture_default_str();
   sim->add_flag("--fresnel", a.fresnel, "Fresnel losses");
+  sim->add_option("--roughness-alpha", a.roughness_alpha, "GGX roughness of the top surface (0: smooth)")
+      ->capture_default_str();
+  sim->add_option("--rough-samples", a.rough_samples, "Microfacet samples per ray when rough")
+      ->capture_default_str();
   add_json_flag(sim, a.json);
   sim->callback([] { run_simulate(a); });
 

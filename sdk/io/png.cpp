@@ -32,7 +32,7 @@ void png_warning_fn(png_structp, png_const_charp) {}
 
 // Writes rows of 8- or 16-bit samples (big-endian as PNG wants) for a gray/RGB image.
 void write_rows(const std::string& path, int width, int height, int channels, int bits,
-                const std::vector<png_byte>& bytes, int zlib_level = -1) {
+                const std::vector<png_byte>& bytes, int zlib_level = -1, double dpi = 0) {
   if (width <= 0 || height <= 0)
     throw Error(ErrorCode::kInvalidArgument, "cannot write empty image to '" + path + "'");
   if (channels != 1 && channels != 3)
@@ -65,6 +65,10 @@ void write_rows(const std::string& path, int width, int height, int channels, in
   if (zlib_level >= 0) {
     png_set_compression_level(png, zlib_level);
     png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
+  }
+  if (dpi > 0) {  // pHYs: pixels per metre (1 inch = 0.0254 m)
+    const auto ppm = static_cast<png_uint_32>(std::lround(dpi / 0.0254));
+    png_set_pHYs(png, info, ppm, ppm, PNG_RESOLUTION_METER);
   }
   png_write_info(png, info);
   const std::size_t stride = static_cast<std::size_t>(width) * channels * (bits / 8);
@@ -155,6 +159,13 @@ ImageF read_png(const std::string& path) {
 }
 
 void write_png(const std::string& path, const ImageF& image, int bits) {
+  write_png_dpi(path, image, 0.0, bits);
+}
+
+void write_png_dpi(const std::string& path, const ImageF& image, double dpi, int bits) {
+  if (!(std::isfinite(dpi) && dpi >= 0 && dpi < 1e6))
+    throw Error(ErrorCode::kInvalidArgument,
+                "PNG '" + path + "': dpi = " + std::to_string(dpi) + ", must be in [0, 1e6)");
   if (bits != 8 && bits != 16)
     throw Error(ErrorCode::kInvalidArgument, "PNG bits = " + std::to_string(bits) + ": must be 8 or 16");
   const std::size_t n = image.data.size();
@@ -170,7 +181,36 @@ void write_png(const std::string& path, const ImageF& image, int bits) {
       bytes[2 * i + 1] = static_cast<png_byte>(s & 0xff);
     }
   }
-  write_rows(path, image.width, image.height, image.channels, bits, bytes);
+  write_rows(path, image.width, image.height, image.channels, bits, bytes, -1, dpi);
+}
+
+double read_png_dpi(const std::string& path) {
+  check_regular_file(path);
+  FilePtr f(std::fopen(path.c_str(), "rb"));
+  if (!f) throw Error(ErrorCode::kIo, "cannot open PNG '" + path + "': " + std::strerror(errno));
+  png_byte sig[8];
+  if (std::fread(sig, 1, 8, f.get()) != 8 || png_sig_cmp(sig, 0, 8) != 0)
+    throw Error(ErrorCode::kFormat, "'" + path + "' is not a PNG file");
+  char err[256] = {0};
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, err, png_error_fn, png_warning_fn);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  if (!png || !info) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    throw Error(ErrorCode::kInternal, "libpng: out of memory");
+  }
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    throw Error(ErrorCode::kFormat, "corrupt PNG '" + path + "': " + err);
+  }
+  png_init_io(png, f.get());
+  png_set_sig_bytes(png, 8);
+  png_read_info(png, info);
+  png_uint_32 x = 0, y = 0;
+  int unit = 0;
+  double dpi = 0;
+  if (png_get_pHYs(png, info, &x, &y, &unit) && unit == PNG_RESOLUTION_METER && x > 0) dpi = x * 0.0254;
+  png_destroy_read_struct(&png, &info, nullptr);
+  return dpi;
 }
 
 void write_png16(const std::string& path, const Image16& image, int zlib_level) {

@@ -27,7 +27,7 @@ TEST(MillMode, StepBecomesARampTheVBitCuts) {
   MillOptions o;
   MillSummary sum;
   const LensSurface m = mill_surface(s, o, &sum);
-  const double slope = 1 / std::tan((15.0 + 5.0) * std::numbers::pi / 180);
+  const double slope = 1 / std::tan(o.design_half_angle_deg() * std::numbers::pi / 180);
   for (int b = 0; b < s.samples; ++b)
     for (int a = 0; a < s.samples; ++a) {
       ASSERT_GE(m.z(a, b), s.z(a, b) - 1e-6);
@@ -46,7 +46,7 @@ TEST(MillMode, StepBecomesARampTheVBitCuts) {
     EXPECT_LE(m.z(a, b), std::max<double>(ramp, s.z(a, b) + 0.1 * 0.1) + 1e-4) << a;
   }
   EXPECT_NEAR(sum.max_fill_mm, 3.0 - slope * 0.1, 1e-4);  // at the foot of the step, row 0
-  EXPECT_LE(sum.max_slope_deg, 90 - 20 + 0.5);
+  EXPECT_LE(sum.max_slope_deg, o.max_slope_deg() + 0.5);
   MillSummary again;
   const LensSurface m2 = mill_surface(m, o, &again);
   EXPECT_LT(again.max_fill_mm, 1e-5);  // an opening is idempotent
@@ -64,7 +64,8 @@ TEST(MillMode, NarrowGrooveIsFilledGentleSurfaceKept) {
   s.z(60, 50) -= 2.0f;  // a one-sample pit
   const LensSurface m = mill_surface(s, {}, &sum);
   // The cone reaches s·pitch down into a one-sample pit: it is filled to that depth below the plane.
-  const double slope = 1 / std::tan(20.0 * std::numbers::pi / 180), pitch = 1.0 / 6;
+  const double slope = 1 / std::tan(MillOptions{}.design_half_angle_deg() * std::numbers::pi / 180),
+               pitch = 1.0 / 6;
   EXPECT_GT(sum.max_fill_mm, 2.0 - slope * pitch - 0.05);
   EXPECT_GE(m.z(60, 50), 20.0f + 0.05f * 60 + 0.02f * 50 - slope * pitch - 1e-4);
   EXPECT_LT(m.z(60, 50), 20.0f + 0.05f * 60 + 0.02f * 50);

@@ -4,7 +4,10 @@
 // Contract
 //   MillOptions describe the finishing V-bit (included angle, tip flat diameter, as cam/tool.h's
 //   "vbit:<deg>:<tip mm>") and the design margins. The design tool is that V-bit widened: half-angle
-//   + angle_margin_deg and tip flat + flat_margin_mm; slopes stay at most 90° − (half-angle + margin).
+//   + angle_margin_deg and tip flat + flat_margin_mm; slopes along x and y stay at most
+//   90° − (half-angle + margin). A triangle of the surface can be steeper, by up to √2 in its gradient
+//   where a ramp along x meets one along y (at facet corners): the default margin of 7° keeps even
+//   those (cot 22° · √2 = 3.50, 74.1°) within the 30° V-bit's 75° flank.
 //   mill_samples_per_facet(setup, options): the surface samples per facet side for a milled lens,
 //   ceil(facet_mm / max_pitch_mm) clamped to [max(2, m), 64], so one sample is at most max_pitch_mm.
 //   mill_surface(surface): the surface must be a regular grid (transition_fraction = 1/q: every
@@ -29,7 +32,7 @@ namespace appfab::lens {
 struct MillOptions {
   double tool_angle_deg = 30.0;   // V-bit included angle (spec §4.5: the Roland's 30° V-bit)
   double tool_tip_flat_mm = 0.1;  // V-bit tip flat diameter
-  double angle_margin_deg = 5.0;  // design half-angle = tool half-angle + this
+  double angle_margin_deg = 7.0;  // design half-angle = tool half-angle + this (see contract)
   double flat_margin_mm = 0.1;    // design tip flat = tool tip flat + this
   double max_pitch_mm = 0.1;      // surface sample pitch at most
   void validate() const;

@@ -20,9 +20,10 @@
 //   In-painting (§4.4.2): the source is computed through the lens's own optics: the simulator's rays
 //   (simulate.h: supersample² rays per pixel of a view the target's size, bilinear source lookups)
 //   make the view a sparse linear function of the source, view = A·source; the pixels of used
-//   sub-regions (not reserved) solve min ‖A·source − target‖² by Eigen's
-//   LeastSquaresConjugateGradient (max_iterations, tolerance), started from the target seen through
-//   the affine map c = c_f + (q − q_f)·k, and are clamped to [0, 1] (printable). The other pixels
+//   sub-regions (not reserved) approach min ‖A·source − target‖² by SIRT (Gilbert 1972:
+//   s ← s + C·Aᵀ·R·(t − A·s), R, C the inverse row and column sums), projected onto [0, 1] (printable)
+//   after every step, for max_iterations or until the relative residual ‖t − A·s‖/‖t‖ is below
+//   tolerance, started from the target seen through the affine map c = c_f + (q − q_f)·k. The other pixels
 //   hold their values: reserved (masked) pixels the background (the question of Fig. 4.10; white, 1,
 //   without one); unused sub-regions within camouflage_rings sub-regions (Chebyshev distance) of a
 //   used one are then filled by texture synthesis (texture.h) from the in-painted pixels or an
@@ -80,8 +81,8 @@ UniversalLens design_universal(const LensSetup& setup, int source_width_px, int 
 struct InpaintOptions {
   int camouflage_rings = 1;  // sub-regions around used ones filled with texture (0: none)
   int texture_window_px = 7;
-  int supersample = 2;       // rays per view pixel side, as the simulator's default
-  int max_iterations = 200;  // least-squares conjugate gradient
+  int supersample = 2;      // rays per view pixel side, as the simulator's default
+  int max_iterations = 50;  // SIRT iterations
   double tolerance = 1e-6;
   std::uint64_t seed = 1;
   void validate() const;
@@ -90,8 +91,8 @@ struct InpaintOptions {
 struct InpaintResult {
   ImageF source;              // source_width_px × source_height_px, gray
   std::vector<uint8_t> role;  // per pixel: 0 background, 1 in-painted, 2 reserved (mask), 3 camouflage
-  int iterations = 0;         // conjugate-gradient iterations
-  double relative_error = 0;  // its final relative residual (Eigen's error())
+  int iterations = 0;         // SIRT iterations
+  double relative_error = 0;  // its last relative residual ‖t − A·s‖ / ‖t‖
 };
 
 // §4.4.2. background, mask, exemplar: empty or (background, mask) the source's size; exemplar any

@@ -18,6 +18,11 @@ namespace appfab {
 
 ImageF read_png(const std::string& path);
 void write_png(const std::string& path, const ImageF& image, int bits = 8);
+// write_png with the print resolution in the pHYs chunk (dpi > 0; stored as pixels per metre,
+// rounded, so read_png_dpi returns it within 0.0127 dpi); dpi = 0 writes no pHYs.
+// read_png_dpi: the pHYs resolution in dpi, 0 when the file has none (or no metre unit).
+void write_png_dpi(const std::string& path, const ImageF& image, double dpi, int bits = 8);
+double read_png_dpi(const std::string& path);
 // Direct 16-bit write of integer samples (height maps, raw frames). zlib_level -1 is libpng's
 // default; 0..9 sets the zlib level and turns row filtering off (1: fast, for camera frames that
 // are written as they arrive).
