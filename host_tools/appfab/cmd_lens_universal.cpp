@@ -148,6 +148,51 @@ void run_universal(UniversalArgs& a) {
   }
 }
 
+struct CoverageArgs {
+  std::vector<std::string> lenses, sources;
+  std::string out;
+  bool json = false;
+};
+
+// appfab lens coverage: Fig. 4.7's counts as a histogram, one series per lens (a universal lens
+// beside a source-optimised one).
+void run_coverage(CoverageArgs& a) {
+  require(a.lenses.size() == a.sources.size(), "--source: give one per --lens (" +
+                                                   std::to_string(a.lenses.size()) + " lenses, " +
+                                                   std::to_string(a.sources.size()) + " sources)");
+  SvgPlot plot("Facets per source pixel (Fig. 4.7)", "facets covering the pixel",
+               "fraction of source pixels");
+  plot.set_log_y(true);
+  nlohmann::json doc = {{"lenses", nlohmann::json::array()}};
+  for (std::size_t k = 0; k < a.lenses.size(); ++k) {
+    require_complete_lens(a.lenses[k]);
+    const lens::LensFile lf = lens::read_lens_json(a.lenses[k]);
+    const ImageF src = read_png(a.sources[k]);
+    const std::vector<long> hist = lens::coverage_histogram(lf.setup, src.width, src.height, lf.chosen);
+    PlotSeries ps;
+    ps.label = a.lenses[k];
+    ps.markers = true;
+    for (std::size_t c = 0; c < hist.size(); ++c) {
+      ps.x.push_back(static_cast<double>(c));
+      ps.y.push_back(static_cast<double>(hist[c]) / (static_cast<double>(src.width) * src.height));
+    }
+    plot.add(ps);
+    doc["lenses"].push_back({{"lens", a.lenses[k]},
+                             {"source_px", {src.width, src.height}},
+                             {"max_count", hist.size() - 1},
+                             {"histogram", hist}});
+  }
+  plot.write(a.out);
+  if (a.json) {
+    print_json(doc);
+  } else {
+    for (const auto& l : doc["lenses"])
+      std::cout << l["lens"].get<std::string>() << ": at most " << l["max_count"]
+                << " facets on a source pixel\n";
+    std::cout << "written: " << a.out << "\n";
+  }
+}
+
 void register_lens_universal(CLI::App& app, Globals&) {
   CLI::App* lens_cmd = app.get_subcommand("lens");
   static UniversalArgs a;
@@ -196,6 +241,24 @@ void register_lens_universal(CLI::App& app, Globals&) {
       ->capture_default_str();
   add_json_flag(u, a.json);
   u->callback([] { run_universal(a); });
+
+  static CoverageArgs c;
+  auto* cov = lens_cmd->add_subcommand(
+      "coverage", "How many facets look at each source pixel (Fig. 4.7), as a histogram");
+  reads(
+      cov->add_option("--lens", c.lenses, "lens.json; repeat to compare lenses")
+          ->required()
+          ->check(CLI::ExistingFile),
+      [](const std::string& v) {
+        return std::vector<std::string>{v, (std::filesystem::path(v).parent_path() / "report.json").string()};
+      });
+  reads(cov->add_option("--source", c.sources,
+                        "The lens's source image (PNG; its size places it), one per --lens")
+            ->required()
+            ->check(CLI::ExistingFile));
+  writes(cov->add_option("--out", c.out, "Histogram (SVG)")->required());
+  add_json_flag(cov, c.json);
+  cov->callback([] { run_coverage(c); });
 }
 
 }  // namespace

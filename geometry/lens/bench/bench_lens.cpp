@@ -10,6 +10,7 @@
 #include "appfab/core/progress.h"
 #include "appfab/lens/design.h"
 #include "appfab/lens/example.h"
+#include "appfab/lens/universal.h"
 #include "appfab/mesh/solid.h"
 
 namespace appfab::lens {
@@ -105,6 +106,26 @@ void BM_MeshCheck(benchmark::State& state) {
 BENCHMARK(BM_MeshCheck)
     ->Arg(8192)
     ->Arg(int64_t{1} << 40)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+
+// A universal lens (§4.4, the Fig. 4.9/4.10 size: 16 × 16 facets, 11 × 11 micro-facets, the
+// `lens universal` defaults) and one in-painted 512² source with its camouflage (256² view).
+void BM_UniversalInpaint(benchmark::State& state) {
+  LensSetup s = setup_for(static_cast<int>(state.range(0)));
+  s.base_thickness_mm = 10;
+  s.search_fraction = 0.06;
+  const ImageF target = picture(256);
+  for (auto _ : state) {
+    const UniversalLens lens = design_universal(s, 512, 512, {}, {});
+    const InpaintResult r = inpaint_source(lens, 512, 512, target, {}, {}, {}, {});
+    benchmark::DoNotOptimize(r.source.data.data());
+  }
+}
+BENCHMARK(BM_UniversalInpaint)
+    ->Arg(16)
     ->Unit(benchmark::kSecond)
     ->Iterations(1)
     ->MeasureProcessCPUTime()

@@ -78,7 +78,7 @@ TEST(MillMode, IrregularSurfaceIsRefused) {
   MillOptions o;
   o.tool_angle_deg = 200;
   EXPECT_THROW(o.validate(), Error);
-  EXPECT_EQ(mill_samples_per_facet(s, {}), 32);  // 100 mm / 32 facets / 0.1 mm
+  EXPECT_EQ(mill_samples_per_facet(s, {}), 63);  // 100 mm / 32 facets / 0.05 mm
 }
 
 }  // namespace

@@ -34,7 +34,7 @@ struct MillOptions {
   double tool_tip_flat_mm = 0.1;  // V-bit tip flat diameter
   double angle_margin_deg = 7.0;  // design half-angle = tool half-angle + this (see contract)
   double flat_margin_mm = 0.1;    // design tip flat = tool tip flat + this
-  double max_pitch_mm = 0.1;      // surface sample pitch at most
+  double max_pitch_mm = 0.05;     // surface sample pitch at most (the CAM map's default pixel)
   void validate() const;
   double design_half_angle_deg() const { return 0.5 * tool_angle_deg + angle_margin_deg; }
   double max_slope_deg() const { return 90.0 - design_half_angle_deg(); }
