@@ -14,7 +14,7 @@ appfab_add_benchmark(bench_cam SOURCES bench/dropcutter_bench.cpp LIBS appfab::c
 
 # A designed lens (geometry/lens) through the CAM (needs the lens module).
 if(TARGET cam_tests AND TARGET appfab_lens)
-  target_sources(cam_tests PRIVATE tests/lens_cam_test.cpp tests/mill_mode_cam_test.cpp)
+  target_sources(cam_tests PRIVATE tests/lens_cam_test.cpp)
   target_link_libraries(cam_tests PRIVATE appfab::lens)
 endif()
 

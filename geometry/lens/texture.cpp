@@ -74,28 +74,22 @@ void synthesize_texture(ImageF* image, const std::vector<std::uint8_t>& fill, co
   // Onion-peel order: breadth-first from the known pixels (8-neighbourhood).
   std::vector<int> order, frontier;
   std::vector<std::uint8_t> queued(n, 0);
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x) {
-      if (!known[static_cast<std::size_t>(y) * W + x]) continue;
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int xx = x + dx, yy = y + dy;
-          if (xx < 0 || yy < 0 || xx >= W || yy >= H) continue;
-          const std::size_t k = static_cast<std::size_t>(yy) * W + xx;
-          if (fill[k] == 1 && !queued[k]) queued[k] = 1, frontier.push_back(static_cast<int>(k));
-        }
-    }
-  for (std::size_t head = 0; head < frontier.size(); ++head) {
-    const int k = frontier[head];
-    order.push_back(k);
-    const int x = k % W, y = k / W;
+  auto queue_neighbours = [&](int x, int y) {
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
         const int xx = x + dx, yy = y + dy;
         if (xx < 0 || yy < 0 || xx >= W || yy >= H) continue;
-        const std::size_t kk = static_cast<std::size_t>(yy) * W + xx;
-        if (fill[kk] == 1 && !queued[kk]) queued[kk] = 1, frontier.push_back(static_cast<int>(kk));
+        const std::size_t k = static_cast<std::size_t>(yy) * W + xx;
+        if (fill[k] == 1 && !queued[k]) queued[k] = 1, frontier.push_back(static_cast<int>(k));
       }
+  };
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x)
+      if (known[static_cast<std::size_t>(y) * W + x]) queue_neighbours(x, y);
+  for (std::size_t head = 0; head < frontier.size(); ++head) {
+    const int k = frontier[head];
+    order.push_back(k);
+    queue_neighbours(k % W, k / W);
   }
   // Fill pixels no known pixel reaches (a fill region with no known pixel at all): seeded start.
   for (std::size_t k = 0; k < n; ++k)

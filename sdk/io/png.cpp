@@ -86,7 +86,9 @@ void write_rows(const std::string& path, int width, int height, int channels, in
 
 }  // namespace
 
-ImageF read_png(const std::string& path) {
+namespace {
+// read_png, and the pHYs resolution in dpi when `dpi` is given (0 without one).
+ImageF read_png_impl(const std::string& path, double* dpi) {
   check_regular_file(path);  // a FIFO would block fopen, a directory read as "not a PNG"
   FilePtr f(std::fopen(path.c_str(), "rb"));
   if (!f) throw Error(ErrorCode::kIo, "cannot open PNG '" + path + "': " + std::strerror(errno));
@@ -112,6 +114,12 @@ ImageF read_png(const std::string& path) {
   png_init_io(png, f.get());
   png_set_sig_bytes(png, 8);
   png_read_info(png, info);
+  if (dpi) {
+    png_uint_32 ppm_x = 0, ppm_y = 0;
+    int unit = 0;
+    *dpi =
+        png_get_pHYs(png, info, &ppm_x, &ppm_y, &unit) && unit == PNG_RESOLUTION_METER ? ppm_x * 0.0254 : 0.0;
+  }
   // The IHDR's declared size, checked before a byte of pixels is allocated (a small file can
   // declare 20000 x 20000).
   try {
@@ -157,6 +165,9 @@ ImageF read_png(const std::string& path) {
   }
   return image;
 }
+}  // namespace
+
+ImageF read_png(const std::string& path) { return read_png_impl(path, nullptr); }
 
 void write_png(const std::string& path, const ImageF& image, int bits) {
   write_png_dpi(path, image, 0.0, bits);
@@ -185,31 +196,8 @@ void write_png_dpi(const std::string& path, const ImageF& image, double dpi, int
 }
 
 double read_png_dpi(const std::string& path) {
-  check_regular_file(path);
-  FilePtr f(std::fopen(path.c_str(), "rb"));
-  if (!f) throw Error(ErrorCode::kIo, "cannot open PNG '" + path + "': " + std::strerror(errno));
-  png_byte sig[8];
-  if (std::fread(sig, 1, 8, f.get()) != 8 || png_sig_cmp(sig, 0, 8) != 0)
-    throw Error(ErrorCode::kFormat, "'" + path + "' is not a PNG file");
-  char err[256] = {0};
-  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, err, png_error_fn, png_warning_fn);
-  png_infop info = png ? png_create_info_struct(png) : nullptr;
-  if (!png || !info) {
-    png_destroy_read_struct(&png, &info, nullptr);
-    throw Error(ErrorCode::kInternal, "libpng: out of memory");
-  }
-  if (setjmp(png_jmpbuf(png))) {
-    png_destroy_read_struct(&png, &info, nullptr);
-    throw Error(ErrorCode::kFormat, "corrupt PNG '" + path + "': " + err);
-  }
-  png_init_io(png, f.get());
-  png_set_sig_bytes(png, 8);
-  png_read_info(png, info);
-  png_uint_32 x = 0, y = 0;
-  int unit = 0;
   double dpi = 0;
-  if (png_get_pHYs(png, info, &x, &y, &unit) && unit == PNG_RESOLUTION_METER && x > 0) dpi = x * 0.0254;
-  png_destroy_read_struct(&png, &info, nullptr);
+  read_png_impl(path, &dpi);
   return dpi;
 }
 

@@ -77,3 +77,23 @@ TEST(Png, SrgbTransferIsInverse) {
 
 }  // namespace
 }  // namespace appfab
+
+namespace appfab {
+namespace {
+
+// The print resolution travels in the pHYs chunk as pixels per metre (a universal lens's sources).
+TEST(Png, PrintResolutionIsWrittenInPhys) {
+  ImageF img(8, 4, 1);
+  for (std::size_t k = 0; k < img.data.size(); ++k) img.data[k] = static_cast<float>(k % 5 * 51) / 255.0f;
+  const std::string path = temp_name("appfab_pngdpi_");
+  write_png_dpi(path, img, 300.0);
+  EXPECT_NEAR(read_png_dpi(path), 300.0, 0.0127);  // 11811 px/m
+  EXPECT_EQ(read_png(path).data, img.data);
+  write_png(path, img);
+  EXPECT_EQ(read_png_dpi(path), 0.0);  // no pHYs
+  EXPECT_THROW(write_png_dpi(path, img, -1.0), Error);
+  std::filesystem::remove(path);
+}
+
+}  // namespace
+}  // namespace appfab
