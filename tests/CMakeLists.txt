@@ -21,7 +21,7 @@ appfab_add_test(device_list_cli_tests SOURCES cli/device_list_cli_test.cpp
   LIBS appfab_test_support nlohmann_json::nlohmann_json)
 add_dependencies(device_list_cli_tests appfab)
 
-appfab_add_test(lens_cli_tests SOURCES lens/lens_cli_test.cpp LIBS appfab_test_support nlohmann_json::nlohmann_json)
+appfab_add_test(lens_cli_tests SOURCES lens/lens_cli_test.cpp LIBS appfab_test_support nlohmann_json::nlohmann_json appfab::io)
 add_dependencies(lens_cli_tests appfab)
 
 appfab_add_test(capture_cli_tests SOURCES capture_cli/capture_cli_test.cpp LIBS appfab_test_support nlohmann_json::nlohmann_json)

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "appfab/io/png.h"
 #include "run_command.h"
 #include "temp_dir.h"
 
@@ -83,6 +84,50 @@ TEST_F(LensCli, BadInputExitsOneNamingTheProblem) {
   EXPECT_NE(r.err.find("broken.json"), std::string::npos) << r.err;
   r = run_command({appfab, "lens", "design", "--target", src, "--out", (dir / "d").string()});
   EXPECT_EQ(r.exit_code, 2);  // --source missing: a usage error
+}
+
+// appfab lens universal (§4.4): the lens, a source per target at its dpi, views and the report;
+// a mask of the wrong size and a --for mill tool that is not a V-bit are errors naming them.
+TEST_F(LensCli, UniversalLensWritesPrintableSources) {
+  auto r = run_command({appfab, "lens", "example", "--out", (dir / "ex").string(), "--size", "256"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string panda = (dir / "ex" / "panda.png").string(),
+                    circles = (dir / "ex" / "circles.png").string();
+  r = run_command({appfab, "-q", "lens", "universal", "--target", panda, "--target", circles, "--source-px",
+                   "256", "--microfacets", "5", "--out", (dir / "u").string(), "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto rep = read_json(dir / "u" / "report.json");
+  EXPECT_EQ(nlohmann::json::parse(r.out), rep);
+  EXPECT_EQ(rep["format"], "appfab.lens_universal_report");
+  EXPECT_EQ(rep["coverage_histogram"].size(), 2u);  // 0 or 1 facet on every source pixel
+  ASSERT_EQ(rep["targets"].size(), 2u);
+  for (int k = 1; k <= 2; ++k) {
+    const std::string tag = std::to_string(k);
+    for (const std::string& f : {"source_" + tag + ".png", "view_" + tag + ".png", "target_" + tag + ".png"})
+      EXPECT_TRUE(fs::exists(dir / "u" / f)) << f;
+    // 256 px over the 100 mm lens: 65.02 dpi, in the PNG's pHYs chunk.
+    EXPECT_NEAR(read_png_dpi((dir / "u" / ("source_" + tag + ".png")).string()), 256 / 100.0 * 25.4, 0.0127);
+    // 5 × 5 micro-facets see each source pixel from places far apart: a coarse view (the library test
+    // asserts the quality at 11 × 11).
+    EXPECT_GT(rep["targets"][k - 1]["psnr_db"].get<double>(), 12.0);
+  }
+  // The lens reads as any lens: the simulator reproduces the report's PSNR from lens.json.
+  r = run_command({appfab, "-q", "lens", "simulate", "--lens", (dir / "u" / "lens.json").string(), "--source",
+                   (dir / "u" / "source_1.png").string(), "--target", (dir / "u" / "target_1.png").string(),
+                   "--out", (dir / "uv.png").string(), "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NEAR(nlohmann::json::parse(r.out)["psnr_db"].get<double>(),
+              rep["targets"][0]["psnr_db"].get<double>(),
+              0.3);  // 8-bit source and target files
+  r = run_command({appfab, "lens", "universal", "--target", panda, "--mask",
+                   (dir / "ex" / "panda.png").string(), "--source-px", "512", "--out",
+                   (dir / "bad").string()});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("is 256x256, the source is 512x512"), std::string::npos) << r.err;
+  r = run_command({appfab, "lens", "design", "--source", circles, "--target", panda, "--facets", "8", "--for",
+                   "mill", "--tool", "ball:1", "--out", (dir / "m").string()});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("--tool = 'ball:1'"), std::string::npos) << r.err;
 }
 
 }  // namespace
