@@ -36,7 +36,8 @@ struct SimulateOptions {
   int threads = 0;
   // Rough top surface (App. B Fig. B.2; rough.h): GGX roughness α_g (0: smooth, the specular
   // refraction above) and microfacet samples per ray; each sample refracts through a GGX normal drawn
-  // around the triangle's normal and carries the eq. 41 weight (seeded per pixel: thread-independent).
+  // around the triangle's normal and carries the eq. 41 weight (seeded per row: thread-independent);
+  // lost samples (total internal reflection, a side) contribute 0 and are not in lost_fraction.
   double roughness_alpha = 0.0;
   int rough_samples = 16;
   void validate() const;
