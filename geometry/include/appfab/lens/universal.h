@@ -27,12 +27,13 @@
 //   hold their values: reserved (masked) pixels the background (the question of Fig. 4.10; white, 1,
 //   without one); unused sub-regions within camouflage_rings sub-regions (Chebyshev distance) of a
 //   used one are then filled by texture synthesis (texture.h) from the in-painted pixels or an
-//   exemplar; the rest keep the background. Micro-facets are planar, so one source pixel is seen from
-//   up to k² places of its facet (k along each axis, (1 − 1/k) of a micro-facet apart): SIRT settles on a
-//   compromise; the view reproduces the target when micro-facets are small against a view pixel. Errors:
-//   Error(kInvalidArgument) for bad options, a mask or background whose size is not the source's (naming both
-//   sizes), a target smaller than N; Error(kNumerical) naming the facet when dart throwing finds no free
-//   reachable sub-region for it.
+//   exemplar; the rest keep the background. Micro-facets are planar, so one source pixel is seen
+//   from up to k² places of its facet (k along each axis, (1 − 1/k) of a micro-facet apart): SIRT
+//   settles on a compromise; the view reproduces the target when micro-facets are small against a
+//   view pixel.
+//   Errors: Error(kInvalidArgument) for bad options, a mask or background whose size is not the
+//   source's (naming both sizes), a target smaller than N; Error(kNumerical) naming the facet when
+//   dart throwing finds no free reachable sub-region for it.
 #pragma once
 
 #include <cstdint>
