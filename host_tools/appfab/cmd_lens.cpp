@@ -6,6 +6,7 @@
 #include <iostream>
 #include <memory>
 
+#include "appfab/cam/tool.h"
 #include "appfab/core/error.h"
 #include "appfab/core/paths.h"
 #include "appfab/io/atomic_file.h"
@@ -14,6 +15,7 @@
 #include "appfab/lens/design.h"
 #include "appfab/lens/example.h"
 #include "appfab/lens/variants.h"
+#include "appfab/lens/mill_mode.h"
 #include "appfab/mesh/solid.h"
 #include "cli.h"
 #include "numbers.h"
@@ -36,6 +38,11 @@ struct LensArgs {
   double cone_deg = 1.15;
   bool color = false, fixed_thickness = false;
   int outer_iterations = 3;
+  // Mill-aware design (mill_mode.h): --for mill --tool vbit:<deg>:<tip mm>.
+  std::string for_process = "print", tool = "vbit:30:0.1";
+  // Rough-surface view (rough.h, App. B Fig. B.2).
+  double roughness_alpha = 0;
+  int rough_samples = 16;
 };
 
 ImageF load_gray(const std::string& path) { return to_gray(read_png(path)); }
@@ -132,6 +139,20 @@ void run_design(LensArgs& a) {
     a.setup.eye_dy_mm = e.eye_dy_mm;
     a.setup.eye_mm = e.eye_mm;
   }
+  // The mill mode: a regular sample grid fine enough for the V-bit's opening (mill_mode.h).
+  require(a.for_process == "print" || a.for_process == "mill",
+          "--for = '" + a.for_process + "': must be print or mill");
+  lens::MillOptions mill;
+  if (a.for_process == "mill") {
+    const cam::Tool tool = cam::parse_tool(a.tool);
+    require(tool.kind == cam::ToolKind::kVBit,
+            "--tool = '" + a.tool + "': the mill mode designs for a V-bit");
+    mill.tool_angle_deg = tool.included_angle_deg;
+    mill.tool_tip_flat_mm = tool.tip_flat_mm;
+    const int q = lens::mill_samples_per_facet(a.setup, mill);
+    a.design.heights.samples_per_facet = q;
+    a.design.heights.transition_fraction = 1.0 / q;
+  }
   a.setup.validate();
   a.design.validate();
   const std::vector<lens::LensView> views = build_views(a);
@@ -149,6 +170,38 @@ void run_design(LensArgs& a) {
   vo.outer_iterations = a.outer_iterations;
   lens::VariantResult vr = lens::design_variant_lens(a.setup, sources, targets, views, vo);
   lens::DesignResult& r = vr.design;
+  nlohmann::json mill_doc;
+  if (a.for_process == "mill") {
+    const auto tm = std::chrono::steady_clock::now();
+    lens::MillSummary ms;
+    const double psnr_print = r.psnr_db, ssim_print = r.ssim;
+    r.surface = lens::mill_surface(r.surface, mill, &ms);
+    // Every view seen again through the surface the V-bit can cut.
+    for (lens::ViewResult& v : vr.views) {
+      lens::SimulateOptions so = a.design.simulate;
+      so.width_px = v.target.width;
+      so.height_px = v.target.height;
+      const lens::SimulateResult sim =
+          lens::simulate_lens_view(r.surface, v.view, sources[static_cast<std::size_t>(v.view.source)], so);
+      v.image = sim.view;
+      v.lost_fraction = sim.lost_fraction;
+      v.psnr_db = lens::image_psnr_db(v.image, v.target);
+      v.ssim = lens::image_ssim(v.image, v.target);
+    }
+    r.view = vr.views[0].image;
+    r.psnr_db = vr.views[0].psnr_db;
+    r.ssim = vr.views[0].ssim;
+    r.seconds["mill_mode"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - tm).count();
+    mill_doc = {{"tool", a.tool},
+                {"design_half_angle_deg", mill.design_half_angle_deg()},
+                {"design_tip_flat_mm", mill.tool_tip_flat_mm + mill.flat_margin_mm},
+                {"samples_per_facet", r.surface.per_facet},
+                {"max_fill_mm", ms.max_fill_mm},
+                {"raised_fraction", ms.raised_fraction},
+                {"max_slope_deg", ms.max_slope_deg},
+                {"psnr_db_before_opening", finite_or(psnr_print, 999.0)},
+                {"ssim_before_opening", ssim_print}};
+  }
 
   auto t_out = std::chrono::steady_clock::now();
   const lens::LensSurface& surf = r.surface;
@@ -288,6 +341,7 @@ void run_design(LensArgs& a) {
                                 {"base_thickness_mm", r.thickness.base_thickness_mm},
                                 {"search_fraction", r.thickness.search_fraction},
                                 {"gave_up", r.thickness.gave_up}};
+  if (!mill_doc.is_null()) report["mill"] = mill_doc;
   write_file_atomic((dir / "report.json").string(), report.dump(2) + "\n");
   result.commit();
   if (a.json) {
@@ -345,6 +399,8 @@ void run_simulate(LensArgs& a) {
   so.supersample = a.supersample;
   so.pupil_mm = a.pupil_mm;
   so.seed = a.seed;
+  so.roughness_alpha = a.roughness_alpha;
+  so.rough_samples = a.rough_samples;
   so.width_px = a.width > 0 ? a.width : (!targets.empty() ? targets[0].width : 8 * lf.setup.facets);
   so.height_px = a.height > 0 ? a.height : (!targets.empty() ? targets[0].height : 8 * lf.setup.facets);
   std::unique_ptr<StagedFolder> views_dir;
@@ -514,6 +570,11 @@ void register_lens(CLI::App& app, Globals&) {
   design->add_flag("--no-anneal", a.no_anneal, "Skip simulated annealing");
   design->add_flag("--no-mesh", a.no_mesh, "Skip the STL/OBJ solid");
   design->add_flag("--fresnel", a.fresnel, "Fresnel losses in the simulated view");
+  design
+      ->add_option("--for", a.for_process, "print (2 % transition strips) or mill (V-bit reachable surface)")
+      ->capture_default_str();
+  design->add_option("--tool", a.tool, "Finishing V-bit of --for mill: vbit:<deg>:<tip flat mm>")
+      ->capture_default_str();
   add_json_flag(design, a.json);
   design->callback([] { run_design(a); });
 
@@ -544,6 +605,10 @@ void register_lens(CLI::App& app, Globals&) {
   sim->add_option("--eye", a.eye,
                   "See view 0 from this eye X,Y,Z (mm, lens frame) instead of the lens's views");
   sim->add_flag("--fresnel", a.fresnel, "Fresnel losses");
+  sim->add_option("--roughness-alpha", a.roughness_alpha, "GGX roughness of the top surface (0: smooth)")
+      ->capture_default_str();
+  sim->add_option("--rough-samples", a.rough_samples, "Microfacet samples per ray when rough")
+      ->capture_default_str();
   add_json_flag(sim, a.json);
   sim->callback([] { run_simulate(a); });
 

@@ -41,13 +41,17 @@ void check_rows(const std::string& what, int width, int height, int channels) {
 // Header and rows of 8- or 16-bit samples (big-endian as PNG wants) of a gray/RGB image, to
 // whatever output `png` has been given (a file or a memory sink).
 void emit_rows(png_structp png, png_infop info, int width, int height, int channels, int bits,
-               const std::vector<png_byte>& bytes, int zlib_level) {
+               const std::vector<png_byte>& bytes, int zlib_level, double dpi = 0) {
   png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height), bits,
                channels == 1 ? PNG_COLOR_TYPE_GRAY : PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   if (zlib_level >= 0) {
     png_set_compression_level(png, zlib_level);
     png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
+  }
+  if (dpi > 0) {  // pHYs: pixels per metre (1 inch = 0.0254 m)
+    const auto ppm = static_cast<png_uint_32>(std::lround(dpi / 0.0254));
+    png_set_pHYs(png, info, ppm, ppm, PNG_RESOLUTION_METER);
   }
   png_write_info(png, info);
   const std::size_t stride = static_cast<std::size_t>(width) * channels * (bits / 8);
@@ -68,7 +72,7 @@ void create_writer(char* err, png_structp& png, png_infop& info) {
 
 // Writes rows of 8- or 16-bit samples for a gray/RGB image to `path`.
 void write_rows(const std::string& path, int width, int height, int channels, int bits,
-                const std::vector<png_byte>& bytes, int zlib_level = -1) {
+                const std::vector<png_byte>& bytes, int zlib_level = -1, double dpi = 0) {
   check_rows("'" + path + "'", width, height, channels);
   const std::string tmp = temporary_path_for(path);
   FilePtr f(std::fopen(tmp.c_str(), "wb"));
@@ -88,7 +92,7 @@ void write_rows(const std::string& path, int width, int height, int channels, in
                     (sys != 0 ? std::string(" (") + std::strerror(sys) + ")" : std::string()));
   }
   png_init_io(png, f.get());
-  emit_rows(png, info, width, height, channels, bits, bytes, zlib_level);
+  emit_rows(png, info, width, height, channels, bits, bytes, zlib_level, dpi);
   png_destroy_write_struct(&png, &info);
   if (std::fflush(f.get()) != 0) {
     f.reset();
@@ -126,7 +130,9 @@ std::vector<png_byte> quantise(const ImageF& image, int bits) {
 
 }  // namespace
 
-ImageF read_png(const std::string& path) {
+namespace {
+// read_png, and the pHYs resolution in dpi when `dpi` is given (0 without one).
+ImageF read_png_impl(const std::string& path, double* dpi) {
   check_regular_file(path);  // a FIFO would block fopen, a directory read as "not a PNG"
   FilePtr f(std::fopen(path.c_str(), "rb"));
   if (!f) throw Error(ErrorCode::kIo, "cannot open PNG '" + path + "': " + std::strerror(errno));
@@ -152,6 +158,12 @@ ImageF read_png(const std::string& path) {
   png_init_io(png, f.get());
   png_set_sig_bytes(png, 8);
   png_read_info(png, info);
+  if (dpi) {
+    png_uint_32 ppm_x = 0, ppm_y = 0;
+    int unit = 0;
+    *dpi =
+        png_get_pHYs(png, info, &ppm_x, &ppm_y, &unit) && unit == PNG_RESOLUTION_METER ? ppm_x * 0.0254 : 0.0;
+  }
   // The IHDR's declared size, checked before a byte of pixels is allocated (a small file can
   // declare 20000 x 20000).
   try {
@@ -198,8 +210,25 @@ ImageF read_png(const std::string& path) {
   return image;
 }
 
+}  // namespace
+
+ImageF read_png(const std::string& path) { return read_png_impl(path, nullptr); }
+
 void write_png(const std::string& path, const ImageF& image, int bits) {
   write_rows(path, image.width, image.height, image.channels, bits, quantise(image, bits));
+}
+
+void write_png_dpi(const std::string& path, const ImageF& image, double dpi, int bits) {
+  if (!(std::isfinite(dpi) && dpi >= 0 && dpi < 1e6))
+    throw Error(ErrorCode::kInvalidArgument,
+                "PNG '" + path + "': dpi = " + std::to_string(dpi) + ", must be in [0, 1e6)");
+  write_rows(path, image.width, image.height, image.channels, bits, quantise(image, bits), -1, dpi);
+}
+
+double read_png_dpi(const std::string& path) {
+  double dpi = 0;
+  read_png_impl(path, &dpi);
+  return dpi;
 }
 
 namespace {
