@@ -16,7 +16,7 @@
 namespace appfab::editor {
 namespace {
 
-struct Fixture {
+struct EdgeFixture {
   fit::PigmentSet set = fit::table_a3_pigments();
   fit::ForwardModel model;
   recipe::RecipeColorModel colour = recipe::RecipeColorModel::with_defaults(set, model, "D65");
@@ -25,7 +25,7 @@ struct Fixture {
 };
 
 TEST(ShadowEdge, ShapeIsOneLitHalfAtTheEdgeAndZeroDark) {
-  Fixture f;
+  EdgeFixture f;
   for (const SlabBand& b : f.slab.bands) {
     EXPECT_NEAR(edge_shape(b, f.slab.eta, f.slab.thickness_mm, 0.0), 0.5, 1e-12);
     EXPECT_NEAR(edge_shape(b, f.slab.eta, f.slab.thickness_mm, -50.0), 1.0, 1e-9);
@@ -44,7 +44,7 @@ TEST(ShadowEdge, ShapeIsOneLitHalfAtTheEdgeAndZeroDark) {
 // Known truth: the edge response is the line-spread function's cumulative. Integrate R_d(r) along
 // the edge numerically (optics::qd_profile) and then across the lit half-plane, and compare.
 TEST(ShadowEdge, EqualsTheIntegratedProfile) {
-  Fixture f;
+  EdgeFixture f;
   const SlabBand& b = f.slab.bands[1];
   const double dy = 0.01, dx = 0.02, r_max = 20.0;
   std::vector<double> ys;
@@ -70,7 +70,7 @@ TEST(ShadowEdge, EqualsTheIntegratedProfile) {
 }
 
 TEST(ShadowEdge, ImageFarLitSideIsTheSlabColourAndDarkSideGoesToZero) {
-  Fixture f;
+  EdgeFixture f;
   EdgeOptions o;
   o.width_px = 256;
   o.height_px = 32;
@@ -102,7 +102,7 @@ TEST(ShadowEdge, ImageFarLitSideIsTheSlabColourAndDarkSideGoesToZero) {
 // slab is in gamut on its lit half; its far dark side, band values → 0, is the reconstruction's
 // affine offset (Y −0.76 of 100): black to 2/255, and reported as clipped (shadow_edge.h).
 TEST(ShadowEdge, ClippingIsReported) {
-  Fixture f;
+  EdgeFixture f;
   Slab green = f.slab;
   green.bands[0].rho = 0.001;
   green.bands[1].rho = 1.0;
@@ -129,7 +129,7 @@ TEST(ShadowEdge, ClippingIsReported) {
 }
 
 TEST(ShadowEdge, SideBySideAndPng) {
-  Fixture f;
+  EdgeFixture f;
   EdgeOptions o;
   o.width_px = 40;
   o.height_px = 20;
