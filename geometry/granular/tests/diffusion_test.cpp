@@ -17,7 +17,7 @@
 namespace appfab::granular {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kHalfSpace = std::numeric_limits<double>::infinity();
 
 TEST(DiffusionParams, FollowSection52) {
   const DiffusionParams p = DiffusionParams::from(2.0, 0.99, 0.5);
@@ -62,7 +62,7 @@ TEST(Monopole, FluxIntegratesToItsClosedFormAndSamplingInvertsTheCdf) {
 TEST(Multipole, HalfSpaceTotalIsTheDipoleAndSamplingIsUnbiased) {
   const DiffusionParams p = DiffusionParams::from(1.0, 0.99, 0.0);
   const double z = 1.3;
-  const Multipole mp(p, z, kInf);
+  const Multipole mp(p, z, kHalfSpace);
   const double dipole =
       0.5 * (std::exp(-p.sigma_tr_per_mm * z) + std::exp(-p.sigma_tr_per_mm * (z + 2 * p.z_b_mm)));
   EXPECT_NEAR(mp.total_top(), dipole, 1e-14);
@@ -113,7 +113,7 @@ TEST(DiffusionSwitch, BiasAtG0IsBelowOnePercentAtHighAlbedo) {
     VptOptions o;
     o.photons = 100000;
     o.diffusion.enabled = true;
-    const VptResult r = run_vpt(SlabShape{kInf}, m, Beam{}, o);
+    const VptResult r = run_vpt(SlabShape{kHalfSpace}, m, Beam{}, o);
     const double exact = testing::exact_half_space_reflectance(albedo);
     EXPECT_LT(r.reflectance_stderr, 0.002 * exact) << albedo;  // resolves the bound
     EXPECT_LT(std::fabs(r.reflectance - exact), 0.01 * exact)
@@ -133,13 +133,13 @@ TEST(DiffusionSwitch, BiasFallsAsTheSwitchDistanceGrows) {
   VptOptions o;
   o.photons = 50000;
   o.seed = 21;
-  const VptResult ref = run_vpt(SlabShape{kInf}, m, Beam{}, o);
+  const VptResult ref = run_vpt(SlabShape{kHalfSpace}, m, Beam{}, o);
   o.photons = 100000;
   o.diffusion.enabled = true;
   o.diffusion.distance_scale = 1;
-  const VptResult near = run_vpt(SlabShape{kInf}, m, Beam{}, o);
+  const VptResult near = run_vpt(SlabShape{kHalfSpace}, m, Beam{}, o);
   o.diffusion.distance_scale = 4;
-  const VptResult far = run_vpt(SlabShape{kInf}, m, Beam{}, o);
+  const VptResult far = run_vpt(SlabShape{kHalfSpace}, m, Beam{}, o);
   const double bias_near = near.reflectance - ref.reflectance, bias_far = far.reflectance - ref.reflectance;
   EXPECT_GT(bias_near, 3 * std::hypot(near.reflectance_stderr, ref.reflectance_stderr));
   EXPECT_GT(bias_near - bias_far, 3 * std::hypot(near.reflectance_stderr, far.reflectance_stderr));

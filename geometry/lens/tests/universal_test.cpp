@@ -15,7 +15,7 @@
 namespace appfab::lens {
 namespace {
 
-LensSetup small_setup() {
+LensSetup universal_setup() {
   LensSetup s;
   s.facets = 16;
   s.base_thickness_mm = 10;  // random darts tilt the facets: the 40 mm stock needs a thinner base
@@ -25,7 +25,7 @@ LensSetup small_setup() {
 
 // §4.4.1, Fig. 4.7 right: every source pixel is covered by at most one facet's sub-region.
 TEST(Universal, DartThrowingIsInjective) {
-  const LensSetup s = small_setup();
+  const LensSetup s = universal_setup();
   UniversalOptions o;
   const UniversalMap m = throw_darts(s, 256, 256, {}, o);
   ASSERT_EQ(m.fpts.size(), 256u);
@@ -64,7 +64,7 @@ TEST(Universal, DartThrowingIsInjective) {
 }
 
 TEST(Universal, DartsAreSeeded) {
-  const LensSetup s = small_setup();
+  const LensSetup s = universal_setup();
   UniversalOptions o;
   const UniversalMap a = throw_darts(s, 256, 256, {}, o), b = throw_darts(s, 256, 256, {}, o);
   EXPECT_EQ(a.region, b.region);
@@ -74,7 +74,7 @@ TEST(Universal, DartsAreSeeded) {
 
 // Fig. 4.10: a mask reserves a region that no facet looks at.
 TEST(Universal, MaskReservesRegions) {
-  LensSetup s = small_setup();
+  LensSetup s = universal_setup();
   s.search_fraction = 0.16;  // the facets over the reserved region must reach past it
   ImageF mask(256, 256, 1, 0.0f);
   for (int r = 110; r < 140; ++r)
@@ -95,7 +95,7 @@ TEST(Universal, MaskReservesRegions) {
 }
 
 TEST(Universal, MaskOfTheWrongSizeIsAnError) {
-  const LensSetup s = small_setup();
+  const LensSetup s = universal_setup();
   try {
     throw_darts(s, 256, 256, ImageF(200, 256, 1), {});
     FAIL() << "no error";
@@ -106,7 +106,7 @@ TEST(Universal, MaskOfTheWrongSizeIsAnError) {
 }
 
 TEST(Universal, AnUnreachableFacetIsNamed) {
-  LensSetup s = small_setup();
+  LensSetup s = universal_setup();
   s.search_fraction = 0.01;  // ±0.5 mm: no sub-region centre within reach of most facets
   try {
     throw_darts(s, 256, 256, {}, {});
@@ -119,7 +119,7 @@ TEST(Universal, AnUnreachableFacetIsNamed) {
 // §4.4.2 end to end: the simulated view of an in-painted source reproduces its target; one lens,
 // two targets (an animation, Fig. 4.9), each source only for its own target.
 TEST(Universal, InpaintedSourcesReproduceTheirTargets) {
-  const LensSetup s = small_setup();
+  const LensSetup s = universal_setup();
   const UniversalLens lens = design_universal(s, 256, 256, {}, {});
   EXPECT_TRUE(lens.heights.converged);
   EXPECT_LE(lens.surface.max_z(), s.max_thickness_mm);
@@ -154,7 +154,7 @@ TEST(Universal, InpaintedSourcesReproduceTheirTargets) {
 // Question/answer (Fig. 4.10): the reserved region keeps the question (the background), the view
 // still shows the answer.
 TEST(Universal, MaskedBackgroundIsKept) {
-  LensSetup s = small_setup();
+  LensSetup s = universal_setup();
   s.search_fraction = 0.1;  // facets over the question reach past it
   s.max_thickness_mm = 50;  // and tilt more
   ImageF mask(256, 256, 1, 0.0f), question(256, 256, 1, 0.25f);
