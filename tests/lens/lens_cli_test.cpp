@@ -146,6 +146,8 @@ TEST_F(LensCli, RotationLensReportsAndRendersEveryView) {
                    "--target", tgt, "--out", (dir / "v2.png").string()});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("shows 2 target(s), 1 given"), std::string::npos) << r.err;
+}
+
 // appfab lens universal (§4.4): the lens, a source per target at its dpi, views and the report;
 // a mask of the wrong size and a --for mill tool that is not a V-bit are errors naming them.
 TEST_F(LensCli, UniversalLensWritesPrintableSources) {
