@@ -48,3 +48,7 @@ target_link_libraries(appfab PRIVATE appfab::perceptual)
 
 # glog (Ceres' logger): main() keeps it quiet below FATAL; the fitters report failures as appfab::Error.
 target_link_libraries(appfab PRIVATE glog::glog)
+
+# compare, database add|build|design (spec §3.9.2, §3.5.1): the lab's loop.
+target_sources(appfab PRIVATE cmd_compare.cpp)
+target_link_libraries(appfab PRIVATE appfab::recipe appfab::fit)
