@@ -28,6 +28,12 @@ std::map<std::string, double> read_concentrations(const std::string& path) {
   return c;
 }
 
+std::string fmt_g(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
 fit::PigmentSet pigments_or_table(const std::string& path) {
   return path.empty() ? fit::table_a3_pigments() : fit::read_pigments(path);
 }
@@ -133,9 +139,20 @@ void register_bench(CLI::App& app, Globals&) {
       ->add_option("--rho-weight", v_opts.rho_weight,
                    "Weight of the reflectance term in every fit (1 = eq. 3.7 as printed)")
       ->capture_default_str();
+  validate->add_option("--target-photons", v_opts.target_photons,
+                       "Photons per band of targets and replicas (0 = --photons)")
+      ->capture_default_str();
+  validate
+      ->add_option("--scattering-prior", v_opts.pigment_fit.scattering_prior,
+                   "Ridge lambda on the colour pigments' sigma_s (0 = none)")
+      ->capture_default_str();
+  static bool v_no_replica = false;
+  validate->add_flag("--no-replica-in-database", v_no_replica,
+                     "Local method on the database alone (without each target's global replica)");
   add_synth_options(validate, v_opts.synth);
   validate->callback([] {
     v_opts.local = !v_no_local;
+    v_opts.local_adds_global_replica = !v_no_replica;
     OutputFiles written;  // a folder this run creates goes again should it fail
     written.folder(v_out, "--out");
     const fit::StudyResult r = fit::run_study(fit::table_a3_pigments(), v_opts);
@@ -146,7 +163,10 @@ void register_bench(CLI::App& app, Globals&) {
                           std::to_string(v_opts.synth.seed) + " --local-rounds " +
                           std::to_string(v_opts.local_options.max_iterations) + " --local-lm-iterations " +
                           std::to_string(v_opts.local_options.pigment_fit.max_iterations) + " --rho-weight " +
-                          rho_weight + (v_no_local ? " --no-local" : "");
+                          rho_weight + (v_no_local ? " --no-local" : "") +
+                          (v_opts.target_photons ? " --target-photons " + std::to_string(v_opts.target_photons) : "") +
+                          " --scattering-prior " + fmt_g(v_opts.pigment_fit.scattering_prior) +
+                          (v_no_replica ? " --no-replica-in-database" : "");
     fit::write_study_report(r, v_opts, v_out, command);
     written.commit();
     std::cout << read_file(v_out + "/fit_validation.md");

@@ -56,5 +56,5 @@ void register_compare(CLI::App& app, Globals&) {
 }
 
 }  // namespace
-APPFAB_CLI_COMMAND(52, register_compare);
+APPFAB_CLI_COMMAND(53, register_compare);
 }  // namespace appfab::cli

@@ -10,6 +10,8 @@
 #include "appfab/calibration/virtual_instrument.h"
 #include "appfab/core/error.h"
 #include "appfab/core/paths.h"
+#include "appfab/fit/pigments.h"
+#include "appfab/recipe/recipe.h"
 #include "capture_common.h"
 #include "cli.h"
 #include "numbers.h"
@@ -21,6 +23,7 @@ namespace {
 struct MeasureArgs {
   std::string session, calibration, out, sample, work_dir, geometry, fit_range;
   std::string thickness;
+  std::string pigments, recipe, sample_model = "qd";
   double eta = 1.41;
   bool is_virtual = false, ignore_patches = false, json = false, no_noise = false;
   std::uint64_t seed = 1;
@@ -35,6 +38,28 @@ std::optional<std::array<double, 2>> parse_fit_range(const std::string& text) {
   if (!(v[0] >= 0 && v[1] > v[0]))
     throw Error(ErrorCode::kInvalidArgument, "--fit-range = '" + text + "': expected 0 <= R0 < R1 (mm)");
   return std::array<double, 2>{v[0], v[1]};
+}
+
+// The virtual sample of a recipe mixed from a pigment set: per band the linear mix of eq. 3.13
+// (σs = Σ c_p σs_p, σt = Σ c_p σt_p), named after the recipe — a replica "fabricated" virtually.
+calibration::VirtualSample mixed_sample(const MeasureArgs& a) {
+  const fit::PigmentSet s = fit::read_pigments(a.pigments);
+  const recipe::Recipe r = recipe::read_recipe(a.recipe);
+  const std::vector<double> c = s.concentration_vector(r.concentrations);
+  calibration::VirtualSample v;
+  v.name = r.name;
+  v.eta = a.eta;
+  v.model = a.sample_model;
+  for (std::size_t b = 0; b < s.num_bands(); ++b) {
+    const fit::MixedParameters mp = s.mix(c, b);
+    calibration::VirtualSampleBand vb;
+    vb.centre_nm = s.band_centres_nm[b];
+    vb.albedo = mp.albedo();
+    vb.sigma_t_per_mm = mp.sigma_t_per_mm();
+    v.bands.push_back(vb);
+  }
+  v.validate("the mix of recipe '" + a.recipe + "' under pigments '" + a.pigments + "'");
+  return v;
 }
 
 nlohmann::json summary(const calibration::MeasureResult& r) {
@@ -92,12 +117,15 @@ void run_measure(const MeasureArgs& a) {
   mo.fit.override_mm = parse_fit_range(a.fit_range);
   OutputFiles created;  // folders this run creates go again should it fail
   const auto parent = std::filesystem::path(a.out).parent_path();
-  if (a.is_virtual && a.sample.empty()) usage_error("measure: --virtual needs --sample S.json");
+  if (a.is_virtual && a.sample.empty() == (a.pigments.empty() || a.recipe.empty()))
+    usage_error("measure: --virtual needs --sample S.json, or --pigments P.json with --recipe R.json");
+  if (!a.is_virtual && !(a.pigments.empty() && a.recipe.empty()))
+    usage_error("measure: --pigments and --recipe need --virtual");
   if (!a.is_virtual && (a.session.empty() || a.calibration.empty()))
     usage_error("measure needs --session DIR and --calibration cal.json (or --virtual)");
   if (!parent.empty()) created.folder(parent.string(), "--out");
   if (a.is_virtual) {
-    const auto sample = calibration::read_virtual_sample(a.sample);
+    const auto sample = a.sample.empty() ? mixed_sample(a) : calibration::read_virtual_sample(a.sample);
     calibration::VirtualRunOptions vo;
     vo.geometry =
         a.geometry.empty() ? camera::default_device_geometry() : camera::load_device_geometry(a.geometry);
@@ -171,6 +199,12 @@ void register_measure(CLI::App& app, Globals&) {
   sub->add_flag("--virtual", a.is_virtual,
                 "Run the virtual instrument (sim firmware + virtual camera + calibration run)");
   reads(sub->add_option("--sample", a.sample, "Virtual sample (appfab.virtual_sample JSON) for --virtual"));
+  reads(sub->add_option("--pigments", a.pigments,
+                        "--virtual: pigment set (appfab.pigments) to mix --recipe from, instead of --sample"));
+  reads(sub->add_option("--recipe", a.recipe, "--virtual: the recipe (appfab.recipe) mixed into the virtual sample"));
+  sub->add_option("--sample-model", a.sample_model, "--virtual with --recipe: render by 'qd' or 'mc'")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"qd", "mc"}));
   writes(sub->add_option("--work-dir", a.work_dir,
                          "Where --virtual keeps its sessions (default: <out>.sessions)"));
   reads(sub->add_option("--geometry", a.geometry,

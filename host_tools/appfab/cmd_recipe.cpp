@@ -186,6 +186,8 @@ void register_recipe(CLI::App& app, Globals&) {
       extra = {{"method", "local (spec §3.6)"},
                {"rounds", lr.rounds},
                {"distance_per_round", lr.distance_per_round},
+               {"score_per_round", lr.score_per_round},
+               {"accepted_round", lr.accepted_round},
                {"global_distance", distance_json(result.total)}};
       result = lr.mixture;
       used = lr.pigments;

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <mutex>
 
+#include "appfab/core/bands.h"
 #include "appfab/core/parallel.h"
 #include "appfab/core/progress.h"
 #include "mix_cost.h"
@@ -46,10 +47,29 @@ void linear_init(const PreparedDatabase& db, std::size_t band, const std::vector
   }
 }
 
+// The scattering prior of PigmentFitOptions::scattering_prior: residual sqrt(λ) c_max σs_p / σ̄s, the
+// fraction of a sample's scattering that pigment p adds at its highest concentration in the database.
+class ScatteringPrior final : public ceres::SizedCostFunction<1, 2> {
+ public:
+  explicit ScatteringPrior(double k) : k_(k) {}
+  bool Evaluate(double const* const* x, double* residual, double** jacobian) const override {
+    residual[0] = k_ * x[0][0];
+    if (jacobian && jacobian[0]) {
+      jacobian[0][0] = k_;
+      jacobian[0][1] = 0.0;
+    }
+    return true;
+  }
+
+ private:
+  double k_;
+};
+
 // One Ceres problem over `samples` in one band; components not in `free` stay fixed.
 int solve_band(const ForwardModel& model, const PreparedDatabase& db, std::size_t band,
                const std::vector<std::size_t>& samples, const std::vector<int>& free,
-               const std::vector<double>& weight, int max_iterations, int threads, Params& x) {
+               const std::vector<double>& weight, int max_iterations, int threads, Params& x,
+               double scattering_prior = 0.0) {
   if (samples.empty() || free.empty()) return 0;
   std::vector<bool> is_free(db.components.size(), false);
   for (int p : free) is_free[p] = true;
@@ -82,6 +102,28 @@ int solve_band(const ForwardModel& model, const PreparedDatabase& db, std::size_
     }
   }
   if (!any_free) return 0;
+  if (scattering_prior > 0) {
+    // Colour pigments only (not the base, not white): their σs is what the dilution sets barely see.
+    const int white = [&] {
+      for (std::size_t p = 0; p < db.components.size(); ++p)
+        if (db.components[p] == "white") return static_cast<int>(p);
+      return -1;
+    }();
+    for (int p : present) {
+      if (!is_free[p] || p == white || db.components[p] == db.base) continue;
+      double c_max = 0, sum_s = 0, weight_sum = 0;
+      for (std::size_t m : samples)
+        if (db.c[m][p] > 0) {
+          c_max = std::max(c_max, db.c[m][p]);
+          sum_s += db.singles[m].bands[band].sigma_s_per_mm();
+          weight_sum += 1;
+        }
+      const double mean_s = weight_sum > 0 ? sum_s / weight_sum : 0.0;
+      if (c_max > 0 && mean_s > 0)
+        problem.AddResidualBlock(new ScatteringPrior(std::sqrt(scattering_prior) * c_max / mean_s), nullptr,
+                                 x[p].data());
+    }
+  }
   ceres::Solver::Options so;
   so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   so.linear_solver_type = ceres::DENSE_QR;
@@ -134,9 +176,38 @@ void finish_summary(const ForwardModel& model, const PreparedDatabase& db, const
 }
 }  // namespace
 
+PreparedDatabase with_sample(const ForwardModel& model, const PreparedDatabase& db, const Measurement& m,
+                             const std::string& name, const std::string& dilution_set, const std::vector<double>& c,
+                             const SingleFitOptions& options) {
+  require(c.size() == db.components.size(), "with_sample: one concentration per component needed");
+  check_band_centres(db.band_centres_nm, "the database", m.band_centres_nm(), "sample '" + name + "'");
+  model.check_measurement(m, "sample '" + name + "'");
+  PreparedDatabase p = db;
+  MaterialFit f = fit_material(model, m, options);
+  std::vector<BandTarget> t;
+  for (std::size_t b = 0; b < db.band_centres_nm.size(); ++b)
+    t.push_back(make_band_target(m, b, f.bands[b].range_mm, name));
+  p.targets.push_back(std::move(t));
+  p.singles.push_back(std::move(f));
+  p.c.push_back(c);
+  p.names.push_back(name);
+  p.dilution_sets.push_back(dilution_set);
+  const std::size_t nb = db.band_centres_nm.size();
+  p.z.assign(p.num_samples(), std::vector<double>(nb, 1.0));
+  for (std::size_t b = 0; b < nb; ++b) {
+    std::vector<double> d;
+    for (const auto& s : p.singles) d.push_back(s.bands[b].residual.total);
+    const auto z = confidence(d);
+    for (std::size_t k = 0; k < p.num_samples(); ++k) p.z[k][b] = z[k];
+  }
+  return p;
+}
+
 void PigmentFitOptions::validate() const {
   require(max_iterations >= 1, "max_iterations", max_iterations, "must be >= 1");
   require(threads >= 1 && threads <= 256, "threads", threads, "must be in [1, 256]");
+  require(std::isfinite(scattering_prior) && scattering_prior >= 0 && scattering_prior <= 1e6, "scattering_prior",
+          scattering_prior, "must be in [0, 1e6]");
 }
 
 PreparedDatabase prepare_database(const ForwardModel& model, const Database& db,
@@ -245,7 +316,7 @@ PigmentSet fit_global_pigments(const ForwardModel& model, const PreparedDatabase
         if (cs.empty()) continue;
         const std::vector<int> fr = {static_cast<int>(p)};
         linear_init(db, b, cs, fr, x);
-        iterations[b] += solve_band(model, db, b, cs, fr, w, o.max_iterations, o.threads, x);
+        iterations[b] += solve_band(model, db, b, cs, fr, w, o.max_iterations, o.threads, x, o.scattering_prior);
         covered[p] = true;
       }
     }
@@ -257,7 +328,8 @@ PigmentSet fit_global_pigments(const ForwardModel& model, const PreparedDatabase
     linear_init(db, b, all, rest, x);
     if (o.joint_refine || !rest.empty())
       iterations[b] +=
-          solve_band(model, db, b, all, o.joint_refine ? every : rest, w, o.max_iterations, o.threads, x);
+          solve_band(model, db, b, all, o.joint_refine ? every : rest, w, o.max_iterations, o.threads, x,
+                     o.scattering_prior);
     store_band(x, b, out);
   });
   finish_summary(model, db, out, iterations, t0, summary);
@@ -285,7 +357,7 @@ PigmentSet fit_local_pigments(const ForwardModel& model, const PreparedDatabase&
     for (std::size_t p = 0; p < np; ++p) x[p] = {start.sigma_s_per_mm[p][b], start.sigma_a_per_mm[p][b]};
     std::vector<double> w(db.num_samples());
     for (std::size_t m = 0; m < w.size(); ++m) w[m] = weights[m][b] + k_reg;  // eq. 3.15
-    iterations[b] = solve_band(model, db, b, all, every, w, o.max_iterations, o.threads, x);
+    iterations[b] = solve_band(model, db, b, all, every, w, o.max_iterations, o.threads, x, o.scattering_prior);
     store_band(x, b, out);
   });
   finish_summary(model, db, out, iterations, t0, summary);

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "appfab/core/bands.h"
 #include "appfab/core/progress.h"
@@ -254,23 +255,58 @@ LocalResult local_recipe(const ForwardModel& model, const PreparedDatabase& db, 
   r.mixture = global_recipe;
   r.pigments = global;
   std::vector<double> c = global_recipe.c;
-  Progress progress("local pigment rounds (§3.6)", static_cast<std::uint64_t>(o.max_iterations));
+  // Every candidate recipe (the global one, then each round's) is scored by what the local model
+  // around it predicts, F(c; Σ_local(c)) summed over bands: the local Σ fitted with the weights of c
+  // itself is the model that knows c's neighbourhood best. A round is accepted only when its
+  // candidate scores below every earlier one; otherwise the best so far is kept (§3.6's rounds may
+  // wander when the neighbours disagree with the target).
+  double best_score = std::numeric_limits<double>::infinity();
+  auto consider = [&](const PigmentSet& local, const std::vector<double>& candidate, int round) {
+    MixtureResult scored = evaluate_mixture(model, local, targets, candidate);
+    r.score_per_round.push_back(scored.total.total);
+    if (scored.total.total < best_score) {
+      best_score = scored.total.total;
+      r.accepted_round = round;
+      r.mixture = std::move(scored);
+      r.pigments = local;
+    }
+  };
+  Progress progress("local pigment rounds (§3.6)", static_cast<std::uint64_t>(o.max_iterations) + 1);
+  PigmentSet local = global;
+  bool converged = false;
   for (int round = 0; round < o.max_iterations; ++round) {
     const auto w = local_weights(global, db, c);
     // eq. 3.15; each round starts from the previous round's Σ (the first from the global one): the
     // weights change little between rounds, so the warm start saves most LM iterations.
-    r.pigments = fit_local_pigments(model, db, r.pigments, w, o.k_reg, o.pigment_fit);
-    MixtureResult next = optimise_mixture(model, r.pigments, targets, c, o.mixture);
+    local = fit_local_pigments(model, db, local, w, o.k_reg, o.pigment_fit);
+    consider(local, c, round);  // the candidate these weights centre on (round 0: the global recipe)
+    MixtureResult next = optimise_mixture(model, local, targets, c, o.mixture);
     double change = 0;
     for (std::size_t p = 0; p < c.size(); ++p) change = std::max(change, std::abs(next.c[p] - c[p]));
     c = next.c;
-    r.mixture = std::move(next);
     r.rounds = round + 1;
-    r.distance_per_round.push_back(r.mixture.total.total);
+    r.distance_per_round.push_back(next.total.total);
     progress.advance();
     double largest = 0;
-    for (const auto& [name, v] : r.mixture.recipe) largest = std::max(largest, v);
-    if (change <= o.tolerance * largest) break;
+    for (const auto& [name, v] : next.recipe) largest = std::max(largest, v);
+    if (change <= o.tolerance * largest) {
+      // Converged: the last candidate is (to tolerance) the one just scored; score it under this Σ.
+      MixtureResult scored = std::move(next);
+      r.score_per_round.push_back(scored.total.total);
+      if (scored.total.total < best_score) {
+        best_score = scored.total.total;
+        r.accepted_round = round + 1;
+        r.mixture = std::move(scored);
+        r.pigments = local;
+      }
+      converged = true;
+      break;
+    }
+  }
+  if (!converged) {
+    // The last round's candidate under the local model around it (one more eq. 3.15 fit).
+    local = fit_local_pigments(model, db, local, local_weights(global, db, c), o.k_reg, o.pigment_fit);
+    consider(local, c, r.rounds);
   }
   progress.finish();
   return r;

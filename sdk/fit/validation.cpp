@@ -13,6 +13,7 @@
 #include "appfab/core/progress.h"
 #include "appfab/io/atomic_file.h"
 #include "appfab/io/plot.h"
+#include "appfab/optics/mc.h"
 
 namespace appfab::fit {
 namespace {
@@ -45,6 +46,8 @@ void StudyOptions::validate() const {
   require(targets >= 1 && targets <= 1000, "targets", targets, "must be in [1, 1000]");
   require(thickness_mm > 0, "thickness_mm", thickness_mm, "must be > 0");
   require(std::isfinite(rho_weight) && rho_weight > 0, "rho_weight", rho_weight, "must be > 0");
+  require(target_photons == 0 || (target_photons >= 1000 && target_photons <= optics::kMaxMcPhotons),
+          "target_photons", target_photons, "must be 0 (the database's) or in [1000, 1e10]");
   single.validate();
   pigment_fit.validate();
   local_options.validate();
@@ -91,6 +94,7 @@ StudyResult run_study(const PigmentSet& truth, const StudyOptions& o) {
     Progress progress("synthesising targets (MC)", target_design.size());
     for (std::size_t t = 0; t < target_design.size(); ++t) {
       SynthOptions so = o.synth;
+      if (o.target_photons > 0) so.photons = o.target_photons;
       so.seed = o.synth.seed * 104729ULL + 1000 + t;
       targets.push_back(synthesize(truth, truth.concentration_vector(target_design[t].concentrations),
                                    o.thickness_mm, target_design[t].name, so));
@@ -125,12 +129,33 @@ StudyResult run_study(const PigmentSet& truth, const StudyOptions& o) {
     const double naive_seconds = seconds_since(t1), naive_cpu = cpu_now() - cpu1;
     const MixtureResult global = optimise_mixture(model, out.estimated, bt, naive.c, o.mixture);
     const double global_seconds = seconds_since(t1), global_cpu = cpu_now() - cpu1;
+    for (std::size_t b = 0; b < tm.bands.size(); ++b) {
+      const MixedParameters pt = truth.mix(tc, b);
+      const double exact = model.rho(pt.albedo(), pt.sigma_t_per_mm(), o.thickness_mm);
+      to.target_rho_noise += std::abs(tm.bands[b].rho - exact) / exact / static_cast<double>(tm.bands.size());
+    }
+    // The replica of a recipe: made with the TRUE pigments, measured like the target.
+    auto replica = [&](const MixtureResult& r, std::uint64_t salt) {
+      SynthOptions so = o.synth;
+      if (o.target_photons > 0) so.photons = o.target_photons;
+      so.seed = o.synth.seed * 15485863ULL + 100000 * salt + t;
+      return synthesize(truth, truth.concentration_vector(r.recipe), o.thickness_mm, tm.sample + "-replica", so);
+    };
+    const Measurement global_replica = replica(global, 2);
     MixtureResult local = global;
     double local_seconds = 0, local_cpu = 0;
     if (o.local) {
       auto t2 = std::chrono::steady_clock::now();
       const double cpu2 = cpu_now();
-      local = local_recipe(model, prepared, out.estimated, bt, global, o.local_options).mixture;
+      // §3.9.2: the local database holds the global replica too (its recipe's concentrations).
+      const PreparedDatabase local_db =
+          o.local_adds_global_replica
+              ? with_sample(model, prepared, global_replica, tm.sample + "-global-replica", "replica",
+                            out.estimated.concentration_vector(global.recipe), o.single)
+              : prepared;
+      const LocalResult lr = local_recipe(model, local_db, out.estimated, bt, global, o.local_options);
+      local = lr.mixture;
+      to.local_accepted_round = lr.accepted_round;
       local_seconds = global_seconds + seconds_since(t2);
       local_cpu = global_cpu + cpu_now() - cpu2;
     }
@@ -140,12 +165,10 @@ StudyResult run_study(const PigmentSet& truth, const StudyOptions& o) {
       mo.predicted = r.total;
       mo.seconds = secs;
       mo.cpu_seconds = cpu;
-      // The replica: the recipe made with the TRUE pigments, measured like the target.
-      std::map<std::string, double> pig = r.recipe;
-      const auto rc = truth.concentration_vector(pig);
-      SynthOptions so = o.synth;
-      so.seed = o.synth.seed * 15485863ULL + 100000 * salt + t;
-      const Measurement rep = synthesize(truth, rc, o.thickness_mm, tm.sample + "-replica", so);
+      // The replica: the recipe made with the TRUE pigments, measured like the target (the global
+      // one is the replica the local database holds).
+      const auto rc = truth.concentration_vector(r.recipe);
+      const Measurement rep = salt == 2 ? global_replica : replica(r, salt);
       for (std::size_t b = 0; b < tm.bands.size(); ++b) {
         mo.rho_error_measured += std::abs(rep.bands[b].rho - tm.bands[b].rho) / tm.bands[b].rho;
         const MixedParameters pt = truth.mix(tc, b), pr = truth.mix(rc, b);
@@ -208,6 +231,25 @@ void write_study_report(const StudyResult& r, const StudyOptions& o, const std::
       [](const TargetOutcome& t) -> const MethodOutcome& { return t.naive; });
   row("global (§3.5.4)", [](const TargetOutcome& t) -> const MethodOutcome& { return t.global; });
   if (o.local) row("local (§3.6)", [](const TargetOutcome& t) -> const MethodOutcome& { return t.local; });
+  const std::uint64_t target_photons = o.target_photons > 0 ? o.target_photons : o.synth.photons;
+  md << "\nNoise floor of the ρ error: the targets' own MC ρ̄ against the exact ρ of their true parameters, "
+     << fmt("%.3f %%", 100 * mean([](const TargetOutcome& t) { return t.target_rho_noise; }))
+     << " (mean over targets and bands; targets and replicas measured with " << target_photons
+     << " photons per band, the database with " << o.synth.photons
+     << "). A recipe that reproduced each target's ρ̄ exactly would show this exact ρ error.\n";
+  if (o.local) {
+    int better = 0, worse = 0, kept = 0;
+    for (const auto& t : r.targets) {
+      better += t.local.distance.total < t.global.distance.total;
+      worse += t.local.distance.total > t.global.distance.total;
+      kept += t.local_accepted_round == 0;
+    }
+    md << "\nLocal vs global (target–replica distance): local lower on " << better << " of " << r.targets.size()
+       << " targets, higher on " << worse << "; the global recipe kept (no local round scored better) on " << kept
+       << ". Local database: the " << r.database_samples << " samples"
+       << (o.local_adds_global_replica ? " plus each target's global replica (§3.9.2)" : "")
+       << "; colour-pigment σs prior λ = " << fmt("%g", o.pigment_fit.scattering_prior) << ".\n";
+  }
   md << "\nSpec, for comparison: synthetic targets 0.10 % mean relative reflectance error and 6.44 % mean "
         "relative "
         "reduced-mean-free-path error (§3.9.1); real targets, target–replica distance 0.00644 (global) and "
@@ -217,11 +259,14 @@ void write_study_report(const StudyResult& r, const StudyOptions& o, const std::
      << " s process CPU (single fits + staged global fit); MC synthesis of database and targets: "
      << fmt("%.1f", r.synth_seconds) << " s; whole study " << fmt("%.0f", r.total_seconds) << " s wall.\n\n";
   md << "## Per target (appearance distance Σ_λ F, target vs replica)\n\n| target | naive | global | local "
-        "|\n|---|---|---|---|\n";
+        "| local round kept | global ρ error (exact) | target ρ̄ noise |\n|---|---|---|---|---|---|---|\n";
   for (const auto& t : r.targets)
     md << "| " << t.name << " | " << fmt("%.5f", t.naive.distance.total) << " | "
        << fmt("%.5f", t.global.distance.total) << " | "
-       << (o.local ? fmt("%.5f", t.local.distance.total) : std::string("–")) << " |\n";
+       << (o.local ? fmt("%.5f", t.local.distance.total) : std::string("–")) << " | "
+       << (o.local ? std::to_string(t.local_accepted_round) : std::string("–")) << " | "
+       << fmt("%.3f %%", 100 * t.global.rho_error_exact) << " | " << fmt("%.3f %%", 100 * t.target_rho_noise)
+       << " |\n";
   md << "\n## Estimated vs true pigment parameters (1/mm)\n\n| pigment | band | σs true | σs est. | σa true "
         "| σa est. |\n"
         "|---|---|---|---|---|---|\n";

@@ -265,8 +265,10 @@ DatabaseDesign design_database(const fit::PigmentSet& s, const fit::ForwardModel
 
   // Colour sets, each with white at white_fraction (§3.5.1).
   const Appearance white_alone = predict(vec(o.white_fraction, -1, 0));
+  std::set<int> used;
+  for (const auto& name : o.use) used.insert(s.index(name));  // Error(kNotFound) naming an unknown one
   for (int p = 0; p < static_cast<int>(s.components.size()); ++p) {
-    if (p == white || p == base) continue;
+    if (p == white || p == base || (!used.empty() && !used.count(p))) continue;
     DesignSet cs;
     cs.pigment = s.components[p];
     const double cw = o.white_fraction, cap = o.max_fraction - cw;

@@ -46,12 +46,26 @@ struct PreparedDatabase {
 PreparedDatabase prepare_database(const ForwardModel& model, const Database& db,
                                   const SingleFitOptions& options);
 
+// The database with one more measured sample (a replica: its full concentration vector c, components
+// order): its single-material fit (§3.5.2) appended and the confidences z (eq. 3.10) recomputed over
+// all samples. Error(kInvalidArgument) when c has the wrong length or the bands or eta differ.
+PreparedDatabase with_sample(const ForwardModel& model, const PreparedDatabase& db, const Measurement& m,
+                             const std::string& name, const std::string& dilution_set, const std::vector<double>& c,
+                             const SingleFitOptions& options);
+
 struct PigmentFitOptions {
   int max_iterations = 100;
   bool staged = true;          // §3.5.3 staging by dilution set
   bool joint_refine = true;    // a final pass with every component free
   bool use_confidence = true;  // weight samples by z (eq. 3.10)
   int threads = 2;             // bands, and the samples of each band, in parallel
+  // λ of a ridge on the colour pigments' σs (not white's, not the base's): each adds
+  // λ (c_max σs_p / σ̄s)² to the band's cost, c_max its highest concentration among the fitted samples
+  // and σ̄s their mean single-fit σs — the fraction of the samples' scattering the pigment explains.
+  // Strongly absorbing pigments add under 2 % of their dilution set's scattering, below the QD shape
+  // mismatch, and without the ridge the fit spends their σs on that mismatch (red at 630 nm: 1341
+  // /mm estimated for 170 true, docs/fit_validation.md). 0 = no prior.
+  double scattering_prior = 0.0;
   void validate() const;
 };
 

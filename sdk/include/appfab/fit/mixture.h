@@ -17,6 +17,10 @@
 //   local_recipe(): §3.6 — up to max_iterations rounds of fit_local_pigments (weights from the
 //   current recipe, k_reg) then optimise_mixture with the local Σ, starting from the global recipe;
 //   stops early when no concentration changes by more than tolerance × the largest concentration.
+//   A round is never accepted when it makes the distance worse: every candidate (the global recipe,
+//   each round's) is scored by F of eq. 3.14 under the local Σ fitted around it (the weights of that
+//   candidate), and the result is the best-scored candidate with its Σ (LocalResult::accepted_round;
+//   0 = the global recipe stands) — one more eq. 3.15 fit than rounds when the loop does not converge.
 //   Errors: Error(kInvalidArgument) naming the option, or naming the first band whose centre differs
 //   (by more than kBandCentreToleranceNm, core/bands.h) between the target and Σ, or, for
 //   local_recipe, between Σ and the database; Error(kNumerical) when Ceres fails.
@@ -90,7 +94,11 @@ struct LocalResult {
   MixtureResult mixture;
   PigmentSet pigments;  // the local Σ of the last round
   int rounds = 0;
-  std::vector<double> distance_per_round;
+  std::vector<double> distance_per_round;  // eq. 3.14 after each round's mixture optimisation
+  // Scores of the candidates: [0] the global recipe, [k] round k's, each F under the local Σ fitted
+  // around it; `mixture` is the candidate of the lowest (accepted_round: 0 = the global recipe kept).
+  std::vector<double> score_per_round;
+  int accepted_round = 0;
 };
 
 LocalResult local_recipe(const ForwardModel& model, const PreparedDatabase& db, const PigmentSet& global,

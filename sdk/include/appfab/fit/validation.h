@@ -14,6 +14,7 @@
 //     distance            Σ_λ F between the target's and the replica's MC measurements (eq. 3.7 with
 //                         the target's fit range; ρ part + shape part)
 //     predicted           Σ_λ F between the target and the fitter's prediction (what it believes)
+//   and per target its noise floor (target_rho_noise: the target's own ρ̄ against the exact ρ),
 //   plus timings (wall and process CPU seconds) of the pigment estimation and of each recipe. Progress
 //   on stderr.
 //   write_study_report(): a Markdown table and an SVG plot per band count into `folder`.
@@ -35,6 +36,13 @@ struct StudyOptions {
   double thickness_mm = 30.0;  // §3.9.1: "a thickness of 30 scene units"
   bool local = true;
   double rho_weight = kDefaultRhoWeight;  // w_ρ of every fit (forward.h)
+  // Photons per band of the targets and replicas (0: synth.photons). Their ρ̄ noise is the floor of
+  // the ρ error (a recipe matches the target's noisy ρ̄), so the targets may be measured longer than
+  // the 21 database samples.
+  std::uint64_t target_photons = 0;
+  // §3.9.2: "the local method training database also includes the replicas fabricated using the
+  // global method" — each target's local recipe is fitted on the database plus its global replica.
+  bool local_adds_global_replica = true;
   SingleFitOptions single;
   PigmentFitOptions pigment_fit;
   LocalOptions local_options;
@@ -51,6 +59,11 @@ struct MethodOutcome {
 
 struct TargetOutcome {
   std::string name;
+  // The noise floor: mean over bands of |ρ̄_tgt − ρ_tgt| / ρ_tgt, the target's MC measurement against
+  // the exact ρ of its true parameters. A recipe that reproduced ρ̄_tgt exactly would have this
+  // rho_error_exact.
+  double target_rho_noise = 0;
+  int local_accepted_round = 0;  // LocalResult::accepted_round (0: the global recipe kept)
   std::map<std::string, double> truth;
   MethodOutcome naive, global, local;
 };

@@ -23,7 +23,8 @@
 //   above its highest, or whose samples cannot reach the optical thickness at d, is Error
 //   (kInvalidArgument) naming the pigment, the two levels or the band and the thickness needed —
 //   the request cannot be met; nothing is written. The design includes the weighing plan of every
-//   sample (recipe/dilution.h, plan_dilutions with options.dilution).
+//   sample (recipe/dilution.h, plan_dilutions with options.dilution). options.use restricts the colour
+//   sets to the pigments it names (white's set is always made; an unknown name is Error(kNotFound)).
 //   Pilots: estimate_from_pilots(pilots, model, nominal) — one or two measured samples per pigment
 //   (a Database: white alone, and each colour with white, as build_database makes it): the
 //   single-material fit (§3.5.2) of each sample, then per band white's Σ = mean of (M − c_base Σ_base)
@@ -68,6 +69,7 @@ struct DesignOptions {
   double first_visible_mm = 0.9;   // §3.4
   double fibre_diameter_mm = 1.0;  // §3.4: the profile's light enters through a 1 mm fibre
   DilutionOptions dilution;        // the weighing plan
+  std::vector<std::string> use;    // the pigments to design sets for (empty: all; white always)
   void validate() const;
 };
 
