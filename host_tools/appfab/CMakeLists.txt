@@ -51,4 +51,4 @@ target_link_libraries(appfab PRIVATE glog::glog)
 
 # compare, database add|build|design (spec §3.9.2, §3.5.1): the lab's loop.
 target_sources(appfab PRIVATE cmd_compare.cpp cmd_database.cpp)
-target_link_libraries(appfab PRIVATE appfab::recipe appfab::fit)
+target_link_libraries(appfab PRIVATE appfab::recipe appfab::fit appfab::editor)
