@@ -92,3 +92,10 @@ add_dependencies(color_cli_tests appfab)
 appfab_add_test(perceptual_cli_tests SOURCES perceptual/perceptual_cli_test.cpp
   LIBS appfab_test_support appfab::io nlohmann_json::nlohmann_json)
 add_dependencies(perceptual_cli_tests appfab)
+
+# The lab's loop on the virtual instrument (spec §3.5.1, §3.9.2, §3.6): design, measure, build, fit,
+# recipe, compare, add, local; and its bad inputs.
+appfab_add_test(lab_loop_cli_tests SOURCES lab/lab_loop_cli_test.cpp
+  LIBS appfab_test_support appfab::recipe nlohmann_json::nlohmann_json)
+add_dependencies(lab_loop_cli_tests appfab appfab_fw_sim)
+target_compile_definitions(lab_loop_cli_tests PRIVATE APPFAB_TEST_DATA_DIR="${APPFAB_DATA_DIR}")

@@ -16,3 +16,6 @@ if(TARGET fit_tests)
   target_sources(fit_tests PRIVATE tests/limits_test.cpp)
   target_link_libraries(fit_tests PRIVATE appfab_test_support)
 endif()
+
+# A reduced §3.9.1 study with tolerances (the full one: appfab bench validate, docs/fit_validation.md).
+appfab_add_test(fit_study_tests SOURCES tests/study_test.cpp LIBS appfab::fit)

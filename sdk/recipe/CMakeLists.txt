@@ -12,3 +12,9 @@ endif()
 
 # The colour of one recipe, P_Lab(c, d) (§3.7.1; docs/colour.md).
 appfab_add_benchmark(bench_recipe_color SOURCES bench/color_bench.cpp LIBS appfab::recipe)
+
+# The lab loop's compare and database design (recipe/compare.h, recipe/lab_database.h).
+appfab_add_benchmark(bench_lab SOURCES bench/lab_bench.cpp LIBS appfab::recipe)
+if(TARGET bench_lab)
+  target_compile_definitions(bench_lab PRIVATE APPFAB_BENCH_DATA_DIR="${APPFAB_DATA_DIR}")
+endif()
