@@ -139,8 +139,9 @@ void register_bench(CLI::App& app, Globals&) {
       ->add_option("--rho-weight", v_opts.rho_weight,
                    "Weight of the reflectance term in every fit (1 = eq. 3.7 as printed)")
       ->capture_default_str();
-  validate->add_option("--target-photons", v_opts.target_photons,
-                       "Photons per band of targets and replicas (0 = --photons)")
+  validate
+      ->add_option("--target-photons", v_opts.target_photons,
+                   "Photons per band of targets and replicas (0 = --photons)")
       ->capture_default_str();
   validate
       ->add_option("--scattering-prior", v_opts.pigment_fit.scattering_prior,
@@ -158,15 +159,15 @@ void register_bench(CLI::App& app, Globals&) {
     const fit::StudyResult r = fit::run_study(fit::table_a3_pigments(), v_opts);
     char rho_weight[32];
     std::snprintf(rho_weight, sizeof rho_weight, "%g", v_opts.rho_weight);
-    std::string command = "appfab bench validate --photons " + std::to_string(v_opts.synth.photons) +
-                          " --targets " + std::to_string(v_opts.targets) + " --seed " +
-                          std::to_string(v_opts.synth.seed) + " --local-rounds " +
-                          std::to_string(v_opts.local_options.max_iterations) + " --local-lm-iterations " +
-                          std::to_string(v_opts.local_options.pigment_fit.max_iterations) + " --rho-weight " +
-                          rho_weight + (v_no_local ? " --no-local" : "") +
-                          (v_opts.target_photons ? " --target-photons " + std::to_string(v_opts.target_photons) : "") +
-                          " --scattering-prior " + fmt_g(v_opts.pigment_fit.scattering_prior) +
-                          (v_no_replica ? " --no-replica-in-database" : "");
+    std::string command =
+        "appfab bench validate --photons " + std::to_string(v_opts.synth.photons) + " --targets " +
+        std::to_string(v_opts.targets) + " --seed " + std::to_string(v_opts.synth.seed) + " --local-rounds " +
+        std::to_string(v_opts.local_options.max_iterations) + " --local-lm-iterations " +
+        std::to_string(v_opts.local_options.pigment_fit.max_iterations) + " --rho-weight " + rho_weight +
+        (v_no_local ? " --no-local" : "") +
+        (v_opts.target_photons ? " --target-photons " + std::to_string(v_opts.target_photons) : "") +
+        " --scattering-prior " + fmt_g(v_opts.pigment_fit.scattering_prior) +
+        (v_no_replica ? " --no-replica-in-database" : "");
     fit::write_study_report(r, v_opts, v_out, command);
     written.commit();
     std::cout << read_file(v_out + "/fit_validation.md");

@@ -9,8 +9,8 @@
 #include "appfab/core/error.h"
 #include "appfab/editor/shadow_edge.h"
 #include "appfab/fit/single.h"
-#include "appfab/recipe/color.h"
 #include "appfab/io/measurement.h"
+#include "appfab/recipe/color.h"
 #include "appfab/recipe/compare.h"
 #include "cli.h"
 #include "outputs.h"
@@ -28,8 +28,9 @@ void register_compare(CLI::App& app, Globals&) {
   reads(sub->add_option("--target", target_path, "Target measurement (appfab.measurement)")->required());
   reads(sub->add_option("--replica", replica_path, "Replica measurement (appfab.measurement)")->required());
   writes(sub->add_option("--plot", plot_path, "Write the figure (profiles of both, rho bars) as SVG here"));
-  writes(sub->add_option("--shadow-edge", edge_path,
-                         "Write the shadow-edge side by side (target left, replica right; §3.7.3, Fig. 3.9) as PNG"));
+  writes(sub->add_option(
+      "--shadow-edge", edge_path,
+      "Write the shadow-edge side by side (target left, replica right; §3.7.3, Fig. 3.9) as PNG"));
   sub->add_option("--illuminant", options.illuminants, "Illuminants of DE00 (repeatable)")
       ->capture_default_str();
   sub->add_option("--thickness-tolerance", options.thickness_tolerance,
@@ -56,7 +57,8 @@ void register_compare(CLI::App& app, Globals&) {
       };
       const color::BandColorimeter meter(
           color::default_reconstructor(color::gaussian_band_responses(t.band_centres_nm())),
-          color::illuminant(options.illuminants.front()), recipe::RecipeColorModel::reflectance_per_rho(t.eta));
+          color::illuminant(options.illuminants.front()),
+          recipe::RecipeColorModel::reflectance_per_rho(t.eta));
       editor::write_png(edge_path, editor::render_side_by_side(slab(t), slab(r), meter, {}).rgb);
     }
     if (json) {

@@ -53,7 +53,8 @@ void register_database(CLI::App& app, Globals&) {
       ->capture_default_str();
   design->add_option("--sample-g", d_opts.dilution.sample_g, "Cured weight of each sample, grams (§3.8)")
       ->capture_default_str();
-  design->add_option("--use", d_opts.use, "Design sets only for these pigments (white's always)")->delimiter(',');
+  design->add_option("--use", d_opts.use, "Design sets only for these pigments (white's always)")
+      ->delimiter(',');
   design->add_option("--eta", d_eta, "Relative refractive index of the cured samples")->capture_default_str();
   writes(design->add_option("--out", d_out, "Write the design (appfab.database_design) here")->required());
   writes_folder(design->add_option("--recipes-dir", d_recipes_dir,

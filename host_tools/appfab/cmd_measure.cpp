@@ -199,9 +199,11 @@ void register_measure(CLI::App& app, Globals&) {
   sub->add_flag("--virtual", a.is_virtual,
                 "Run the virtual instrument (sim firmware + virtual camera + calibration run)");
   reads(sub->add_option("--sample", a.sample, "Virtual sample (appfab.virtual_sample JSON) for --virtual"));
-  reads(sub->add_option("--pigments", a.pigments,
-                        "--virtual: pigment set (appfab.pigments) to mix --recipe from, instead of --sample"));
-  reads(sub->add_option("--recipe", a.recipe, "--virtual: the recipe (appfab.recipe) mixed into the virtual sample"));
+  reads(
+      sub->add_option("--pigments", a.pigments,
+                      "--virtual: pigment set (appfab.pigments) to mix --recipe from, instead of --sample"));
+  reads(sub->add_option("--recipe", a.recipe,
+                        "--virtual: the recipe (appfab.recipe) mixed into the virtual sample"));
   sub->add_option("--sample-model", a.sample_model, "--virtual with --recipe: render by 'qd' or 'mc'")
       ->capture_default_str()
       ->check(CLI::IsMember({"qd", "mc"}));

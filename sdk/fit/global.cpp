@@ -177,8 +177,8 @@ void finish_summary(const ForwardModel& model, const PreparedDatabase& db, const
 }  // namespace
 
 PreparedDatabase with_sample(const ForwardModel& model, const PreparedDatabase& db, const Measurement& m,
-                             const std::string& name, const std::string& dilution_set, const std::vector<double>& c,
-                             const SingleFitOptions& options) {
+                             const std::string& name, const std::string& dilution_set,
+                             const std::vector<double>& c, const SingleFitOptions& options) {
   require(c.size() == db.components.size(), "with_sample: one concentration per component needed");
   check_band_centres(db.band_centres_nm, "the database", m.band_centres_nm(), "sample '" + name + "'");
   model.check_measurement(m, "sample '" + name + "'");
@@ -206,8 +206,8 @@ PreparedDatabase with_sample(const ForwardModel& model, const PreparedDatabase& 
 void PigmentFitOptions::validate() const {
   require(max_iterations >= 1, "max_iterations", max_iterations, "must be >= 1");
   require(threads >= 1 && threads <= 256, "threads", threads, "must be in [1, 256]");
-  require(std::isfinite(scattering_prior) && scattering_prior >= 0 && scattering_prior <= 1e6, "scattering_prior",
-          scattering_prior, "must be in [0, 1e6]");
+  require(std::isfinite(scattering_prior) && scattering_prior >= 0 && scattering_prior <= 1e6,
+          "scattering_prior", scattering_prior, "must be in [0, 1e6]");
 }
 
 PreparedDatabase prepare_database(const ForwardModel& model, const Database& db,
@@ -316,7 +316,8 @@ PigmentSet fit_global_pigments(const ForwardModel& model, const PreparedDatabase
         if (cs.empty()) continue;
         const std::vector<int> fr = {static_cast<int>(p)};
         linear_init(db, b, cs, fr, x);
-        iterations[b] += solve_band(model, db, b, cs, fr, w, o.max_iterations, o.threads, x, o.scattering_prior);
+        iterations[b] +=
+            solve_band(model, db, b, cs, fr, w, o.max_iterations, o.threads, x, o.scattering_prior);
         covered[p] = true;
       }
     }
@@ -327,9 +328,8 @@ PigmentSet fit_global_pigments(const ForwardModel& model, const PreparedDatabase
     }
     linear_init(db, b, all, rest, x);
     if (o.joint_refine || !rest.empty())
-      iterations[b] +=
-          solve_band(model, db, b, all, o.joint_refine ? every : rest, w, o.max_iterations, o.threads, x,
-                     o.scattering_prior);
+      iterations[b] += solve_band(model, db, b, all, o.joint_refine ? every : rest, w, o.max_iterations,
+                                  o.threads, x, o.scattering_prior);
     store_band(x, b, out);
   });
   finish_summary(model, db, out, iterations, t0, summary);
@@ -357,7 +357,8 @@ PigmentSet fit_local_pigments(const ForwardModel& model, const PreparedDatabase&
     for (std::size_t p = 0; p < np; ++p) x[p] = {start.sigma_s_per_mm[p][b], start.sigma_a_per_mm[p][b]};
     std::vector<double> w(db.num_samples());
     for (std::size_t m = 0; m < w.size(); ++m) w[m] = weights[m][b] + k_reg;  // eq. 3.15
-    iterations[b] = solve_band(model, db, b, all, every, w, o.max_iterations, o.threads, x, o.scattering_prior);
+    iterations[b] =
+        solve_band(model, db, b, all, every, w, o.max_iterations, o.threads, x, o.scattering_prior);
     store_band(x, b, out);
   });
   finish_summary(model, db, out, iterations, t0, summary);

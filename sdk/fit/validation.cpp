@@ -139,7 +139,8 @@ StudyResult run_study(const PigmentSet& truth, const StudyOptions& o) {
       SynthOptions so = o.synth;
       if (o.target_photons > 0) so.photons = o.target_photons;
       so.seed = o.synth.seed * 15485863ULL + 100000 * salt + t;
-      return synthesize(truth, truth.concentration_vector(r.recipe), o.thickness_mm, tm.sample + "-replica", so);
+      return synthesize(truth, truth.concentration_vector(r.recipe), o.thickness_mm, tm.sample + "-replica",
+                        so);
     };
     const Measurement global_replica = replica(global, 2);
     MixtureResult local = global;
@@ -244,9 +245,10 @@ void write_study_report(const StudyResult& r, const StudyOptions& o, const std::
       worse += t.local.distance.total > t.global.distance.total;
       kept += t.local_accepted_round == 0;
     }
-    md << "\nLocal vs global (target–replica distance): local lower on " << better << " of " << r.targets.size()
-       << " targets, higher on " << worse << "; the global recipe kept (no local round scored better) on " << kept
-       << ". Local database: the " << r.database_samples << " samples"
+    md << "\nLocal vs global (target–replica distance): local lower on " << better << " of "
+       << r.targets.size() << " targets, higher on " << worse
+       << "; the global recipe kept (no local round scored better) on " << kept << ". Local database: the "
+       << r.database_samples << " samples"
        << (o.local_adds_global_replica ? " plus each target's global replica (§3.9.2)" : "")
        << "; colour-pigment σs prior λ = " << fmt("%g", o.pigment_fit.scattering_prior) << ".\n";
   }

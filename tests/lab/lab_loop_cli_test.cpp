@@ -31,16 +31,16 @@ appfab::testing::CommandResult measure(const fs::path& recipe, const fs::path& o
 }
 
 double compare_total(const fs::path& target, const fs::path& replica) {
-  const auto r = run_command({bin_path("appfab"), "compare", "--target", target.string(), "--replica",
-                              replica.string(), "--json"});
+  const auto r = run_command(
+      {bin_path("appfab"), "compare", "--target", target.string(), "--replica", replica.string(), "--json"});
   EXPECT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["bands"].size(), 5u);
   double sum = 0;
   for (const auto& b : j["bands"]) sum += b["distance"]["total"].get<double>();
   EXPECT_NEAR(j["sum"]["total"].get<double>(), sum, 1e-12);
-  EXPECT_NEAR(j["sum"]["total"].get<double>(), j["sum"]["rho"].get<double>() + j["sum"]["shape"].get<double>(),
-              1e-12);
+  EXPECT_NEAR(j["sum"]["total"].get<double>(),
+              j["sum"]["rho"].get<double>() + j["sum"]["shape"].get<double>(), 1e-12);
   EXPECT_GE(j["colour"][0]["delta_e00"].get<double>(), 0.0);
   return j["sum"]["total"].get<double>();
 }
@@ -50,16 +50,23 @@ TEST(LabLoop, DesignMeasureBuildFitRecipeCompareAddLocal) {
   const fs::path dir = tmp.path;
   const std::string appfab = bin_path("appfab");
   // §3.5.1 design for white, yellow and red (two levels each: the test's size), 30 mm samples.
-  auto r = run_command({appfab, "database", "design", "--pigments", kTable31, "--use", "yellow,red", "--levels",
-                        "2", "--white-levels", "2", "--thickness-mm", "30", "--out", (dir / "design.json").string(),
-                        "--recipes-dir", (dir / "recipes").string(), "--text-out", (dir / "plan.txt").string()});
+  auto r = run_command({appfab, "database", "design", "--pigments", kTable31, "--use", "yellow,red",
+                        "--levels", "2", "--white-levels", "2", "--thickness-mm", "30", "--out",
+                        (dir / "design.json").string(), "--recipes-dir", (dir / "recipes").string(),
+                        "--text-out", (dir / "plan.txt").string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto design = nlohmann::json::parse(appfab::read_file((dir / "design.json").string()));
   ASSERT_EQ(design["samples"].size(), 6u);
   EXPECT_FALSE(design["dilution_plan"]["steps"].empty());
   // Every designed sample measured on the virtual instrument, two at a time.
-  std::vector<std::string> build = {appfab, "-q", "database", "build", "--concentrations",
-                                    (dir / "design.json").string(), "--out", (dir / "db.json").string(),
+  std::vector<std::string> build = {appfab,
+                                    "-q",
+                                    "database",
+                                    "build",
+                                    "--concentrations",
+                                    (dir / "design.json").string(),
+                                    "--out",
+                                    (dir / "db.json").string(),
                                     "--measurement"};
   std::vector<std::future<appfab::testing::CommandResult>> runs;
   int seed = 10;
@@ -67,7 +74,8 @@ TEST(LabLoop, DesignMeasureBuildFitRecipeCompareAddLocal) {
     const std::string name = s["name"];
     const fs::path out = dir / "m" / (name + ".json");
     build.push_back(out.string());
-    runs.push_back(std::async(std::launch::async, measure, dir / "recipes" / (name + ".json"), out, 30.0, ++seed));
+    runs.push_back(
+        std::async(std::launch::async, measure, dir / "recipes" / (name + ".json"), out, 30.0, ++seed));
     if (runs.size() == 2) {
       for (auto& f : runs) {
         const auto res = f.get();
@@ -125,13 +133,14 @@ TEST(LabLoop, DesignMeasureBuildFitRecipeCompareAddLocal) {
   EXPECT_LT(global_distance, 0.01);  // the loop reproduces the target (spec's real targets: 0.00644 mean)
 
   // The replicas' weighing plan (§3.8).
-  r = run_command({appfab, "dilution", "--recipes", (dir / "global.json").string(), (dir / "local.json").string(),
-                   "--out", (dir / "replica_plan.json").string()});
+  r = run_command({appfab, "dilution", "--recipes", (dir / "global.json").string(),
+                   (dir / "local.json").string(), "--out", (dir / "replica_plan.json").string()});
   EXPECT_EQ(r.exit_code, 0) << r.err;
 
   // Bad inputs. Different thickness: the 10 mm target against a 30 mm database sample.
   const fs::path sample30 = dir / "m" / (design["samples"][0]["name"].get<std::string>() + ".json");
-  r = run_command({appfab, "compare", "--target", (dir / "target.json").string(), "--replica", sample30.string()});
+  r = run_command(
+      {appfab, "compare", "--target", (dir / "target.json").string(), "--replica", sample30.string()});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("thickness_mm"), std::string::npos) << r.err;
   // Different bands: a three-band (Table A.3) synthetic measurement.

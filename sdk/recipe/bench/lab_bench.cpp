@@ -17,7 +17,8 @@ namespace {
 using namespace appfab;
 
 const fit::PigmentSet& table_3_1() {
-  static const fit::PigmentSet s = fit::read_pigments(std::string(APPFAB_BENCH_DATA_DIR) + "/pigments/table_3_1.json");
+  static const fit::PigmentSet s =
+      fit::read_pigments(std::string(APPFAB_BENCH_DATA_DIR) + "/pigments/table_3_1.json");
   return s;
 }
 
@@ -62,7 +63,8 @@ BENCHMARK(BM_CompareNoColour)->Unit(benchmark::kMillisecond);
 void BM_DatabaseDesign(benchmark::State& state) {
   const fit::ForwardModel model;
   for (auto _ : state) {
-    const recipe::DatabaseDesign d = recipe::design_database(table_3_1(), model, recipe::DesignOptions{}, "bench");
+    const recipe::DatabaseDesign d =
+        recipe::design_database(table_3_1(), model, recipe::DesignOptions{}, "bench");
     benchmark::DoNotOptimize(d.samples.data());
   }
 }

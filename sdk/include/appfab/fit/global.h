@@ -50,8 +50,8 @@ PreparedDatabase prepare_database(const ForwardModel& model, const Database& db,
 // order): its single-material fit (§3.5.2) appended and the confidences z (eq. 3.10) recomputed over
 // all samples. Error(kInvalidArgument) when c has the wrong length or the bands or eta differ.
 PreparedDatabase with_sample(const ForwardModel& model, const PreparedDatabase& db, const Measurement& m,
-                             const std::string& name, const std::string& dilution_set, const std::vector<double>& c,
-                             const SingleFitOptions& options);
+                             const std::string& name, const std::string& dilution_set,
+                             const std::vector<double>& c, const SingleFitOptions& options);
 
 struct PigmentFitOptions {
   int max_iterations = 100;
