@@ -2,7 +2,8 @@ appfab_add_library(recipe
   SOURCES recipe.cpp dilution.cpp color.cpp compare.cpp lab_database.cpp
   PUBLIC_LIBS appfab::core appfab::io appfab::color appfab::fit nlohmann_json::nlohmann_json)
 
-appfab_add_test(recipe_tests SOURCES tests/recipe_test.cpp tests/dilution_test.cpp tests/color_test.cpp LIBS appfab::recipe)
+appfab_add_test(recipe_tests SOURCES tests/recipe_test.cpp tests/dilution_test.cpp tests/color_test.cpp
+  tests/lab_database_test.cpp LIBS appfab::recipe)
 
 # Weight limits of the dilution plan (docs/conventions.md, "Work limits").
 if(TARGET recipe_tests)

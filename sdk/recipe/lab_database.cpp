@@ -231,7 +231,10 @@ DatabaseDesign design_database(const fit::PigmentSet& s, const fit::ForwardModel
   {
     DesignSet ws;
     ws.pigment = s.components[white];
-    const double cap = o.max_fraction;
+    // The weighing plan (§3.8, dilution.h) lets a pigment's dilutions take at most half of the
+    // pre-catalyst mix: n pigments at most master / (2 n) each, of the cured sample ratio/(ratio+1) of that.
+    const double mix_share = o.dilution.catalyst_ratio / (o.dilution.catalyst_ratio + 1);
+    const double cap = std::min(o.max_fraction, o.dilution.master_fraction * mix_share / 2);
     if (!thick_enough(vec(cap, -1, 0))) {
       std::size_t band = 0;
       const double tau = predict.min_optical_thickness(predict(vec(cap, -1, 0)), &band);
@@ -271,7 +274,9 @@ DatabaseDesign design_database(const fit::PigmentSet& s, const fit::ForwardModel
     if (p == white || p == base || (!used.empty() && !used.count(p))) continue;
     DesignSet cs;
     cs.pigment = s.components[p];
-    const double cw = o.white_fraction, cap = o.max_fraction - cw;
+    const double cw = o.white_fraction,
+                 cap = std::min(o.max_fraction - cw, o.dilution.master_fraction * o.dilution.catalyst_ratio /
+                                                         (o.dilution.catalyst_ratio + 1) / 4);
     auto distinct = [&](double cp) {
       return predict.distance(predict(vec(cw, p, cp)), white_alone) >= o.min_distance;
     };
@@ -287,7 +292,7 @@ DatabaseDesign design_database(const fit::PigmentSet& s, const fit::ForwardModel
                      ", already shortens the profile below min_profile_mm = " + num(o.min_profile_mm) +
                      " (no level is both distinguishable from white and measurable)");
     double hi = cap;
-    cs.highest_reason = "master batch";
+    cs.highest_reason = "the weighing plan's limit (master batch / 4)";
     if (!long_enough(vec(cw, p, cap))) {
       hi = boundary(lo, cap, false, [&](double cp) { return long_enough(vec(cw, p, cp)); });
       cs.highest_reason = "profile >= " + num(o.min_profile_mm) + " mm";

@@ -12,8 +12,9 @@
 //     lowest level of a colour  the smallest c_p whose predicted appearance differs from white
 //                               alone (same white, same d) by Σ_λ F >= options.min_distance
 //                               (eq. 3.7 with E of eq. 3.9 over the first min_profile_mm of profile);
-//     highest level             the largest c_p (<= options.max_fraction, the 5 % master batch,
-//                               §3.8) whose profile stays measurable — above 10^−profile_decades of
+//     highest level             the largest c_p (<= options.max_fraction and <= what the weighing
+//                               plan can mix: a quarter of the master batch in the pre-catalyst mix
+//                               of a two-pigment sample, dilution.h) whose profile stays measurable — above 10^−profile_decades of
 //                               its value at the first visible radius — for >= min_profile_mm (3 mm);
 //     optical thickness         σt d >= options.min_optical_thickness (10) in every band of every
 //                               sample;
