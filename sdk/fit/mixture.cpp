@@ -216,6 +216,25 @@ std::vector<BandPrediction> predict(const ForwardModel& model, const PigmentSet&
   return out;
 }
 
+Measurement predicted_measurement(const std::vector<BandPrediction>& bands, const std::string& sample,
+                                  double thickness_mm, double eta, double relative_sigma, double rho_sigma) {
+  Measurement m;
+  m.sample = sample;
+  m.thickness_mm = thickness_mm;
+  m.eta = eta;
+  for (const auto& b : bands) {
+    BandMeasurement bm;
+    bm.centre_nm = b.centre_nm;
+    bm.rho = b.rho;
+    bm.rho_sigma = rho_sigma;
+    bm.r_mm = b.r_mm;
+    bm.profile = b.profile;
+    for (double v : b.profile) bm.profile_sigma.push_back(relative_sigma * std::abs(v));
+    m.bands.push_back(std::move(bm));
+  }
+  return m;
+}
+
 double mixture_similarity(const PigmentSet& s, const std::vector<double>& c1, const std::vector<double>& c2) {
   const int base = s.base_index();
   double n1 = 0, n2 = 0, dot = 0;

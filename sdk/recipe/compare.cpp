@@ -18,15 +18,12 @@
 #include "appfab/io/atomic_file.h"
 #include "appfab/io/plot.h"
 #include "appfab/recipe/color.h"
+#include "text.h"
 
 namespace appfab::recipe {
 namespace {
 
-std::string num(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
+using detail::num;
 
 std::string thickness_text(double d) { return std::isinf(d) ? std::string("inf") : num(d) + " mm"; }
 

@@ -12,15 +12,12 @@
 #include "appfab/io/json_fields.h"
 #include "appfab/io/json_file.h"
 #include "appfab/optics/qd.h"
+#include "text.h"
 
 namespace appfab::recipe {
 namespace {
 
-std::string num(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
+using detail::num;
 
 std::string percent(double v) { return num(v * 100) + " %"; }
 

@@ -24,24 +24,11 @@ const fit::PigmentSet& table_3_1() {
 
 Measurement predicted(const std::map<std::string, double>& recipe, const std::string& name) {
   const fit::PigmentSet& s = table_3_1();
-  const fit::ForwardModel model;
   std::vector<double> r;
   for (double x = 0.9; x <= 12.0 + 1e-9; x += 0.05) r.push_back(x);
-  Measurement m;
-  m.sample = name;
-  m.thickness_mm = 20;
-  m.fibre_diameter_mm = 0;
-  for (const auto& b : fit::predict(model, s, s.concentration_vector(recipe), 20, r)) {
-    BandMeasurement bm;
-    bm.centre_nm = b.centre_nm;
-    bm.rho = b.rho;
-    bm.rho_sigma = 1e-4;
-    bm.r_mm = b.r_mm;
-    bm.profile = b.profile;
-    for (double v : b.profile) bm.profile_sigma.push_back(0.01 * v);
-    m.bands.push_back(std::move(bm));
-  }
-  return m;
+  const fit::ForwardModel model;
+  return fit::predicted_measurement(fit::predict(model, s, s.concentration_vector(recipe), 20, r), name, 20,
+                                    model.eta, 0.01, 1e-4);
 }
 
 void compare(benchmark::State& state, const recipe::CompareOptions& o) {

@@ -12,21 +12,9 @@ Measurement predicted(const fit::PigmentSet& s, const std::map<std::string, doub
                       const std::string& name, double thickness_mm) {
   std::vector<double> r;
   for (double x = 0.9; x <= 14.0 + 1e-9; x += 0.1) r.push_back(x);
-  Measurement m;
-  m.sample = name;
-  m.thickness_mm = thickness_mm;
-  for (const auto& b :
-       fit::predict(fit::ForwardModel{}, s, s.concentration_vector(recipe), thickness_mm, r)) {
-    BandMeasurement bm;
-    bm.centre_nm = b.centre_nm;
-    bm.rho = b.rho;
-    bm.rho_sigma = 1e-4;
-    bm.r_mm = b.r_mm;
-    bm.profile = b.profile;
-    for (double v : b.profile) bm.profile_sigma.push_back(0.01 * v);
-    m.bands.push_back(std::move(bm));
-  }
-  return m;
+  const fit::ForwardModel model;
+  return fit::predicted_measurement(fit::predict(model, s, s.concentration_vector(recipe), thickness_mm, r),
+                                    name, thickness_mm, model.eta, 0.01, 1e-4);
 }
 
 TEST(LabDatabase, DesignMeetsItsRulesOnTheTableA3Pigments) {

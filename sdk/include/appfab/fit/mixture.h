@@ -76,6 +76,12 @@ std::vector<BandPrediction> predict(const ForwardModel& model, const PigmentSet&
                                     const std::vector<double>& c, double thickness_mm,
                                     const std::vector<double>& r_mm);
 
+// The measurement a prediction stands for (what `appfab recipe predict` writes): ρ and the profile
+// per band, profile_sigma = relative_sigma × the profile, rho_sigma given; a pencil-beam profile.
+Measurement predicted_measurement(const std::vector<BandPrediction>& bands, const std::string& sample,
+                                  double thickness_mm, double eta, double relative_sigma = 0.0,
+                                  double rho_sigma = 0.0);
+
 double mixture_similarity(const PigmentSet& pigments, const std::vector<double>& c1,
                           const std::vector<double>& c2);
 std::vector<std::vector<double>> local_weights(const PigmentSet& pigments, const PreparedDatabase& db,
