@@ -14,8 +14,9 @@
 //                               (eq. 3.7 with E of eq. 3.9 over the first min_profile_mm of profile);
 //     highest level             the largest c_p (<= options.max_fraction and <= what the weighing
 //                               plan can mix: a quarter of the master batch in the pre-catalyst mix
-//                               of a two-pigment sample, dilution.h) whose profile stays measurable — above 10^−profile_decades of
-//                               its value at the first visible radius — for >= min_profile_mm (3 mm);
+//                               of a two-pigment sample, dilution.h) whose profile stays measurable — above
+//                               10^−profile_decades of its value at the first visible radius — for >=
+//                               min_profile_mm (3 mm);
 //     optical thickness         σt d >= options.min_optical_thickness (10) in every band of every
 //                               sample;
 //     levels                    geometric between lowest and highest (both included).
