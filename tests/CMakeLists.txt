@@ -128,3 +128,9 @@ set_tests_properties(sdk_install_consumers PROPERTIES TIMEOUT 600 LABELS install
 # appfab granular (spec ch. 5, geometry/granular/README.md).
 appfab_add_test(granular_cli_tests SOURCES granular/granular_cli_test.cpp LIBS appfab_test_support nlohmann_json::nlohmann_json)
 add_dependencies(granular_cli_tests appfab)
+# The lab's loop on the virtual instrument (spec §3.5.1, §3.9.2, §3.6): design, measure, build, fit,
+# recipe, compare, add, local; and its bad inputs.
+appfab_add_test(lab_loop_cli_tests SOURCES lab/lab_loop_cli_test.cpp
+  LIBS appfab_test_support appfab::recipe nlohmann_json::nlohmann_json)
+add_dependencies(lab_loop_cli_tests appfab appfab_fw_sim)
+target_compile_definitions(lab_loop_cli_tests PRIVATE APPFAB_TEST_DATA_DIR="${APPFAB_DATA_DIR}")

@@ -66,6 +66,10 @@ endif()
 target_sources(appfab PRIVATE cmd_granular.cpp)
 target_link_libraries(appfab PRIVATE appfab::granular appfab::cam)
 
+# compare, database add|build|design (spec §3.9.2, §3.5.1): the lab's loop.
+target_sources(appfab PRIVATE cmd_compare.cpp cmd_database.cpp)
+target_link_libraries(appfab PRIVATE appfab::recipe appfab::fit appfab::editor)
+
 # Build time: every noun file includes CLI11 (header-only, ~8 s of code generation per file at -O3),
 # so the noun files are compiled in unity batches; each keeps its helpers in an anonymous namespace
 # with names that do not clash.

@@ -29,6 +29,12 @@ std::map<std::string, double> read_concentrations(const std::string& path) {
   return c;
 }
 
+std::string fmt_g(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
 fit::PigmentSet pigments_or_table(const std::string& path) {
   return path.empty() ? fit::table_a3_pigments() : fit::read_pigments(path);
 }
@@ -134,9 +140,21 @@ void register_bench(CLI::App& app, Globals&) {
       ->add_option("--rho-weight", v_opts.rho_weight,
                    "Weight of the reflectance term in every fit (1 = eq. 3.7 as printed)")
       ->capture_default_str();
+  validate
+      ->add_option("--target-photons", v_opts.target_photons,
+                   "Photons per band of targets and replicas (0 = --photons)")
+      ->capture_default_str();
+  validate
+      ->add_option("--scattering-prior", v_opts.pigment_fit.scattering_prior,
+                   "Ridge lambda on the colour pigments' sigma_s (0 = none)")
+      ->capture_default_str();
+  static bool v_no_replica = false;
+  validate->add_flag("--no-replica-in-database", v_no_replica,
+                     "Local method on the database alone (without each target's global replica)");
   add_synth_options(validate, v_opts.synth);
   validate->callback([] {
     v_opts.local = !v_no_local;
+    v_opts.local_adds_global_replica = !v_no_replica;
     const BlockExecutor& executor = process_executor();  // this process, or the MPI job (--mpi)
     v_opts.executor = &executor;
     OutputFiles written;  // a folder this run creates goes again should it fail (the lead's alone)
@@ -147,12 +165,15 @@ void register_bench(CLI::App& app, Globals&) {
     const fit::StudyResult r = fit::run_study(fit::table_a3_pigments(), v_opts);
     char rho_weight[32];
     std::snprintf(rho_weight, sizeof rho_weight, "%g", v_opts.rho_weight);
-    std::string command = "appfab bench validate --photons " + std::to_string(v_opts.synth.photons) +
-                          " --targets " + std::to_string(v_opts.targets) + " --seed " +
-                          std::to_string(v_opts.synth.seed) + " --local-rounds " +
-                          std::to_string(v_opts.local_options.max_iterations) + " --local-lm-iterations " +
-                          std::to_string(v_opts.local_options.pigment_fit.max_iterations) + " --rho-weight " +
-                          rho_weight + (v_no_local ? " --no-local" : "");
+    std::string command =
+        "appfab bench validate --photons " + std::to_string(v_opts.synth.photons) + " --targets " +
+        std::to_string(v_opts.targets) + " --seed " + std::to_string(v_opts.synth.seed) + " --local-rounds " +
+        std::to_string(v_opts.local_options.max_iterations) + " --local-lm-iterations " +
+        std::to_string(v_opts.local_options.pigment_fit.max_iterations) + " --rho-weight " + rho_weight +
+        (v_no_local ? " --no-local" : "") +
+        (v_opts.target_photons ? " --target-photons " + std::to_string(v_opts.target_photons) : "") +
+        " --scattering-prior " + fmt_g(v_opts.pigment_fit.scattering_prior) +
+        (v_no_replica ? " --no-replica-in-database" : "");
     executor.on_lead([&] {  // the lead process alone writes the report, once every block is in
       fit::write_study_report(r, v_opts, v_out, command);
       written.commit();
