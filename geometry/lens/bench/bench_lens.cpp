@@ -10,8 +10,8 @@
 #include "appfab/core/progress.h"
 #include "appfab/lens/design.h"
 #include "appfab/lens/example.h"
-#include "appfab/lens/variants.h"
 #include "appfab/lens/universal.h"
+#include "appfab/lens/variants.h"
 #include "appfab/mesh/solid.h"
 
 namespace appfab::lens {
