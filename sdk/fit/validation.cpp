@@ -75,6 +75,8 @@ MethodOutcome method_from_json(const nlohmann::json& j) {
 
 nlohmann::json outcome_json(const TargetOutcome& t) {
   return {{"name", t.name},
+          {"target_rho_noise", t.target_rho_noise},
+          {"local_accepted_round", t.local_accepted_round},
           {"truth", t.truth},
           {"naive", method_json(t.naive)},
           {"global", method_json(t.global)},
@@ -84,6 +86,8 @@ nlohmann::json outcome_json(const TargetOutcome& t) {
 TargetOutcome outcome_from_json(const nlohmann::json& j) {
   TargetOutcome t;
   t.name = j["name"].get<std::string>();
+  t.target_rho_noise = number_of(j["target_rho_noise"]);
+  t.local_accepted_round = j["local_accepted_round"].get<int>();
   for (const auto& [k, v] : j["truth"].items()) t.truth[k] = number_of(v);
   t.naive = method_from_json(j["naive"]);
   t.global = method_from_json(j["global"]);
