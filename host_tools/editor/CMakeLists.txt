@@ -27,6 +27,12 @@ target_include_directories(appfab_editor_server PUBLIC ${CMAKE_CURRENT_SOURCE_DI
 target_link_libraries(appfab_editor_server PUBLIC appfab::core appfab::io appfab::editor appfab::fit appfab::recipe nlohmann_json::nlohmann_json
                                            PRIVATE PkgConfig::CPPHTTPLIB Threads::Threads)
 appfab_target_defaults(appfab_editor_server)
+# GCC 12 at -O1 with the sanitizers warns "may be used uninitialized" inside libstdc++'s <regex>
+# (std::function in its NFA states, instantiated in this target's route patterns): a false positive
+# in the standard library's code, silenced for this target only.
+if(APPFAB_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(appfab_editor_server PRIVATE -Wno-maybe-uninitialized)
+endif()
 
 appfab_add_test(editor_server_tests SOURCES tests/server_test.cpp
   LIBS appfab::editor_server appfab_test_support PkgConfig::CPPHTTPLIB LABELS editor)
