@@ -113,11 +113,18 @@ if(APPFAB_MPI)
   add_test(NAME mpi_bench_validate_np2 COMMAND ${_mpi_test} study 2)
   add_test(NAME mpi_table_checkpoint_resume COMMAND ${_mpi_test} resume)
   add_test(NAME mpi_dead_rank COMMAND ${_mpi_test} dead-rank)
+  # Under the sanitizers the leak check is off for the mpirun tests only: Open MPI's MCA plugins are
+  # dlopen'ed and unloaded, so LeakSanitizer sees their allocations from "<unknown module>" that no
+  # suppression can name. AddressSanitizer and UBSan still check every access.
+  set(_mpi_asan "")
+  if(APPFAB_SANITIZE)
+    set(_mpi_asan "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:strict_string_checks=1")
+  endif()
   get_property(_mpi_tests DIRECTORY PROPERTY TESTS)
   list(FILTER _mpi_tests INCLUDE REGEX "^mpi_")
   # mpirun refuses root unless told (CI runs as root); no tight timeouts on a loaded machine.
   set_tests_properties(${_mpi_tests} PROPERTIES TIMEOUT 300 LABELS mpi
-    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader,tcp;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/mpi/lsan.supp")
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader,tcp;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/mpi/lsan.supp;${_mpi_asan}")
 endif()
 
 # cmake --install into the build tree, then a find_package(appfab) and a pkg-config consumer of it.
